@@ -1,0 +1,6 @@
+# planner/: PDDL, long-horizon geometry, optimisers, MCTS, LSP and STAP loops, daemon and client.
+foreach(dir pddl core daemon)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
