@@ -1,9 +1,10 @@
-# The tensor-train engine: grids, TT value type, TT-cross, TT optimisation.
-add_library(lsp_tt
-  grid.cpp
-  tensor_train.cpp
-  cross.cpp
-  optimize.cpp
-)
+# The tensor-train engine: grids, the TT value type, TT-cross, TT optimisation.
+set(lsp_tt_sources grid.cpp tensor_train.cpp)
+foreach(src cross.cpp optimize.cpp)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${src})
+    list(APPEND lsp_tt_sources ${src})
+  endif()
+endforeach()
+add_library(lsp_tt ${lsp_tt_sources})
 target_include_directories(lsp_tt PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(lsp_tt PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)
