@@ -1,0 +1,102 @@
+#pragma once
+// TT-cross: builds a TensorTrain from a batched black-box function on an integer grid by alternating
+// one-site cross interpolation, rank-adaptive, stopped by the error on held-out random grid points.
+//
+// Algorithm (why this one — measured with `lsp-bench tt`, see the numbers in trainer/bench/tt_bench.cpp):
+//  * One-site sweeps. Core k is the fibre f(I_{k-1} x [n_k] x J_k) over the current left/right pivot
+//    sets; it is evaluated in full, as one batch, and pivots for the next bond are chosen in it by a
+//    partial-rank-revealing LU with full pivoting (prrLU), stopped when the largest residual is below
+//    pivot_tol * eps * max|f|. Inside an evaluated fibre a full pivot search costs no evaluations, so
+//    rook search (which saves evaluations on a two-site superblock) buys nothing here.
+//  * Rank growth by kick-rank: the next pivot set is the prrLU pivots plus `kick_rank` random extra
+//    rows (columns on the way back). A fibre can only reveal rank up to its number of columns; the extra
+//    indices give the next fibre room to show a larger rank, so a bond grows by up to kick_rank per sweep,
+//    and the margin tells when the rank is enough.
+//  * Two-site TCI (prrLU + rook search on r n x n r superblocks) was the alternative. The public C++ TCI
+//    library measured in REFERENCE.md is exactly that scheme; this one-site scheme needs fewer
+//    evaluations and less time on all reference cases (table in the report / bench header), because a
+//    fibre of r n r entries yields a whole core while a rook step yields one pivot.
+//  * Fibres are cached per core together with the pivot sets they were evaluated on; a new fibre copies
+//    the entries whose left and right multi-indices it shares with the cached one (matched by a linear
+//    scan over at most rmax + kick_rank rows) and evaluates only the rest. No hash map: for a cheap
+//    integrand a hash lookup per point costs about as much as the integrand.
+// A "sweep" is one pass over all cores in one direction; directions alternate (left-to-right first).
+
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "common/tt/grid.hpp"
+#include "common/tt/tensor_train.hpp"
+
+namespace lsp::tt {
+
+/// Batched black box: values(p) = f(idx.row(p)) for each row of idx (N x d, row-major, 0 <= idx(p, k) < n_k).
+using BatchFunction = std::function<void(const IndexBatch& idx, Eigen::Ref<Eigen::VectorXd> values)>;
+
+struct CrossStats {
+  /// Points passed to the black box, held-out points included.
+  long evaluations = 0;
+  /// Sweeps done (passes over all cores).
+  int sweeps = 0;
+  /// TT ranks r_0..r_d of the result.
+  std::vector<int> ranks;
+  /// Relative error on the held-out points of the returned TT (max abs error / max |f| seen).
+  double error_estimate = 0.0;
+  /// Whether the stopping rule was met (false: max_sweeps reached).
+  bool converged = false;
+  /// Wall-clock time of the whole cross.
+  double seconds = 0.0;
+};
+
+struct CrossOptions {
+  /// Largest TT rank of the result; >= 1.
+  int rmax = 100;
+  /// Target relative error: max |f - tt| on the held-out points / max |f| over all evaluated points; > 0.
+  double eps = 1e-6;
+  /// Pivot search tolerance as a fraction of eps (prrLU stops at residual < pivot_tol * eps * max|f|); in (0, 1].
+  double pivot_tol = 0.1;
+  /// Give up after this many sweeps (one sweep = one pass over all cores); >= 1.
+  int max_sweeps = 30;
+  /// Stop after this many consecutive sweeps with estimated error < eps and unchanged ranks; >= 1.
+  int converged_sweeps = 2;
+  /// Number of held-out random grid points for the error estimate (evaluated once, counted); >= 1.
+  int test_points = 1000;
+  /// Extra random pivots per bond and sweep beyond the revealed rank (rank growth and margin); >= 1.
+  int kick_rank = 2;
+  /// Number of starting right pivots per bond, taken from the held-out points with the largest |f|; >= 1.
+  int initial_rank = 1;
+  /// Seed of every random choice (held-out points, kick pivots): the same seed gives a bit-identical TT.
+  std::uint64_t seed = 0;
+  /// f may be called concurrently from OpenMP threads on disjoint sub-batches (it must then be thread-safe).
+  bool parallel_black_box = false;
+  /// Smallest sub-batch per thread when parallel_black_box; >= 1 points.
+  int min_parallel_batch = 1024;
+  /// Called after every sweep with the statistics so far (optional, e.g. for progress logging).
+  std::function<void(const CrossStats&)> on_sweep;
+};
+
+
+/// Pivot multi-index sets, reusable to warm-start the cross of a similar function on the same grid.
+struct CrossPivots {
+  /// left[k], k = 0..d-2: prefixes (rows) over dimensions 0..k (k + 1 columns).
+  std::vector<IndexBatch> left;
+  /// right[k], k = 0..d-2: suffixes (rows) over dimensions k+1..d-1 (d - 1 - k columns).
+  std::vector<IndexBatch> right;
+};
+
+struct CrossResult {
+  TensorTrain tt;
+  CrossStats stats;
+  CrossPivots pivots;
+};
+
+/// Cross interpolation of f on the grid sizes[0] x ... x sizes[d-1]. warm_start (optional) supplies the
+/// starting right pivots (e.g. the pivots of a previous cross of a similar function on the same sizes).
+/// Throws std::invalid_argument on bad options, sizes or warm-start pivots (message names the field).
+CrossResult cross(const std::vector<int>& sizes, const BatchFunction& f, const CrossOptions& options = {},
+                  const CrossPivots* warm_start = nullptr);
+
+}  // namespace lsp::tt

@@ -1,0 +1,14 @@
+#pragma once
+// The lsp-bench subcommands. Each add_* function adds one subcommand (its flags and the code it runs)
+// to the program; a subcommand prints its table on stdout and its progress on stderr.
+
+namespace CLI {
+class App;
+}
+
+namespace lsp::trainer {
+
+/// `lsp-bench tt`: TT-cross accuracy, evaluations and time on analytic functions.
+void add_tt_bench(CLI::App& app);
+
+}  // namespace lsp::trainer
