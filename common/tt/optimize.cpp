@@ -1,0 +1,475 @@
+#include "common/tt/optimize.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace lsp::tt {
+namespace {
+
+using Eigen::Index;
+using Eigen::MatrixXd;
+
+// Points per OpenMP chunk: each point costs at least one small matrix product per dimension.
+constexpr Index kChunk = 16;
+
+std::string num(double x) {
+  std::ostringstream s;
+  s.precision(6);
+  s << x;
+  return s.str();
+}
+
+void check_grid_prefix(const TensorTrain& t, const Grid& grid, int count, const char* who) {
+  if (grid.dims() < count)
+    throw std::invalid_argument(std::string(who) + ": grid has " + std::to_string(grid.dims()) + " dimensions, need at least " + std::to_string(count));
+  for (int k = 0; k < count; ++k)
+    if (grid.axis(k).size() != t.size(k))
+      throw std::invalid_argument(std::string(who) + ": grid axis " + std::to_string(k) + " ('" + grid.axis(k).name() + "') has " +
+                                  std::to_string(grid.axis(k).size()) + " nodes, the TT has " + std::to_string(t.size(k)));
+}
+
+// G_k at a bracket: (1 - w) G_k[lo] + w G_k[lo + 1], the slice TensorTrain::eval interpolates.
+MatrixXd interpolated_slice(const TensorTrain& t, int k, const Bracket& b) {
+  MatrixXd s = t.slice(k, b.lo);
+  if (b.w > 0.0) s = (1.0 - b.w) * s + b.w * t.slice(k, b.lo + 1);
+  return s;
+}
+
+// [G_k[0] ... G_k[n-1]]: r_{k-1} x (n r_k), so that one product v H gives v G_k[i] for every i.
+MatrixXd horizontal_unfolding(const TensorTrain& t, int k) {
+  const int r0 = t.rank(k), r1 = t.rank(k + 1), n = t.size(k);
+  MatrixXd h(r0, static_cast<Index>(n) * r1);
+  for (int i = 0; i < n; ++i) h.middleCols(static_cast<Index>(i) * r1, r1) = t.slice(k, i);
+  return h;
+}
+
+void check_top_k_config(const TopKConfig& c, const char* who) {
+  if (c.k < 1 || c.k > 1000000) throw std::invalid_argument(std::string(who) + ": TopKConfig::k = " + std::to_string(c.k) + " is outside [1, 1000000]");
+  if (!(c.orthonormal_tol > 0.0 && c.orthonormal_tol < 1.0))
+    throw std::invalid_argument(std::string(who) + ": TopKConfig::orthonormal_tol = " + num(c.orthonormal_tol) + " is outside (0, 1)");
+}
+
+// A small counter-based generator per sample: results do not depend on how samples map to threads.
+inline std::uint64_t splitmix64(std::uint64_t& state) {
+  std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+inline double uniform01(std::uint64_t& state) { return static_cast<double>(splitmix64(state) >> 11) * 0x1.0p-53; }
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// Conditioning
+// ---------------------------------------------------------------------------------------------
+
+ConditionedTT condition(const TensorTrain& t, const Grid& grid, const std::vector<int>& dims, const std::vector<double>& values) {
+  const int d = t.dims();
+  if (grid.dims() != d) throw std::invalid_argument("condition: grid has " + std::to_string(grid.dims()) + " dimensions, the TT has " + std::to_string(d));
+  check_grid_prefix(t, grid, d, "condition");
+  if (dims.size() != values.size())
+    throw std::invalid_argument("condition: " + std::to_string(dims.size()) + " dimensions but " + std::to_string(values.size()) + " values");
+  std::vector<char> fixed(d, 0);
+  std::vector<double> value(d, 0.0);
+  for (std::size_t j = 0; j < dims.size(); ++j) {
+    const int k = dims[j];
+    if (k < 0 || k >= d) throw std::invalid_argument("condition: dimension " + std::to_string(k) + " is outside [0, " + std::to_string(d) + ")");
+    if (fixed[k]) throw std::invalid_argument("condition: dimension " + std::to_string(k) + " is fixed twice");
+    if (!std::isfinite(values[j])) throw std::invalid_argument("condition: value " + num(values[j]) + " for dimension " + std::to_string(k) + " is not finite");
+    fixed[k] = 1;
+    value[k] = values[j];
+  }
+  if (static_cast<int>(dims.size()) == d) throw std::invalid_argument("condition: all " + std::to_string(d) + " dimensions fixed, at least one must stay free (use eval)");
+
+  ConditionedTT out;
+  std::vector<MatrixXd> cores;
+  std::vector<int> sizes;
+  std::vector<Axis> axes;
+  // Product of the fixed slices met since the last free core; it is absorbed into the next free
+  // core from the left, or (for trailing fixed dimensions) into the last free core from the right.
+  MatrixXd carry = MatrixXd::Identity(1, 1);
+  bool pending = false;
+  for (int k = 0; k < d; ++k) {
+    if (fixed[k]) {
+      carry = carry * interpolated_slice(t, k, grid.axis(k).bracket(value[k]));
+      pending = true;
+      continue;
+    }
+    const int r0 = t.rank(k), n = t.size(k);
+    if (pending) {
+      MatrixXd c(carry.rows() * n, t.rank(k + 1));
+      for (int i = 0; i < n; ++i) c.middleRows(i * carry.rows(), carry.rows()).noalias() = carry * t.core(k).middleRows(static_cast<Index>(i) * r0, r0);
+      cores.push_back(std::move(c));
+    } else {
+      cores.push_back(t.core(k));
+    }
+    carry = MatrixXd::Identity(t.rank(k + 1), t.rank(k + 1));
+    pending = false;
+    sizes.push_back(n);
+    axes.push_back(grid.axis(k));
+    out.free_dims.push_back(k);
+  }
+  if (pending) cores.back() = cores.back() * carry;  // slices are row blocks: one product does them all
+  out.tt = TensorTrain(std::move(cores), std::move(sizes));
+  out.grid = Grid(std::move(axes));
+  return out;
+}
+
+PrefixContraction condition_prefix(const TensorTrain& t, const Grid& grid, const PointBatch& x) {
+  const int m = static_cast<int>(x.cols());
+  if (m > t.dims()) throw std::invalid_argument("condition_prefix: points have " + std::to_string(m) + " columns, the TT has " + std::to_string(t.dims()) + " dimensions");
+  check_grid_prefix(t, grid, m, "condition_prefix");
+  if (!x.allFinite()) throw std::invalid_argument("condition_prefix: the point batch holds a non-finite value");
+  const Index n = x.rows();
+  PrefixContraction out;
+  out.dims = m;
+  out.left.resize(n, t.rank(m));
+  const int rmax = t.max_rank();
+#pragma omp parallel
+  {
+    Eigen::RowVectorXd a(rmax), b(rmax), c(rmax);
+#pragma omp for schedule(static, kChunk)
+    for (Index p = 0; p < n; ++p) {
+      a(0) = 1.0;
+      for (int k = 0; k < m; ++k) {
+        const int r0 = t.rank(k), r1 = t.rank(k + 1);
+        const Bracket br = grid.axis(k).bracket(x(p, k));
+        b.head(r1).noalias() = a.head(r0) * t.slice(k, br.lo);
+        if (br.w > 0.0) {
+          c.head(r1).noalias() = a.head(r0) * t.slice(k, br.lo + 1);
+          b.head(r1) = (1.0 - br.w) * b.head(r1) + br.w * c.head(r1);
+        }
+        a.head(r1) = b.head(r1);
+      }
+      out.left.row(p) = a.head(t.rank(m));
+    }
+  }
+  return out;
+}
+
+PrefixContraction condition_prefix(const TensorTrain& t, const IndexBatch& idx) {
+  const int m = static_cast<int>(idx.cols());
+  if (m > t.dims()) throw std::invalid_argument("condition_prefix: indices have " + std::to_string(m) + " columns, the TT has " + std::to_string(t.dims()) + " dimensions");
+  for (Index p = 0; p < idx.rows(); ++p)
+    for (int k = 0; k < m; ++k)
+      if (idx(p, k) < 0 || idx(p, k) >= t.size(k))
+        throw std::invalid_argument("condition_prefix: index " + std::to_string(idx(p, k)) + " of row " + std::to_string(p) + " is outside [0, " +
+                                    std::to_string(t.size(k)) + ") in dimension " + std::to_string(k));
+  const Index n = idx.rows();
+  PrefixContraction out;
+  out.dims = m;
+  out.left.resize(n, t.rank(m));
+  const int rmax = t.max_rank();
+#pragma omp parallel
+  {
+    Eigen::RowVectorXd a(rmax), b(rmax);
+#pragma omp for schedule(static, kChunk)
+    for (Index p = 0; p < n; ++p) {
+      a(0) = 1.0;
+      for (int k = 0; k < m; ++k) {
+        const int r0 = t.rank(k), r1 = t.rank(k + 1);
+        b.head(r1).noalias() = a.head(r0) * t.slice(k, idx(p, k));
+        a.head(r1) = b.head(r1);
+      }
+      out.left.row(p) = a.head(t.rank(m));
+    }
+  }
+  return out;
+}
+
+PrefixContraction no_prefix(int points) {
+  if (points < 0) throw std::invalid_argument("no_prefix: points = " + std::to_string(points) + " is negative");
+  PrefixContraction out;
+  out.dims = 0;
+  out.left = RowMatrix::Ones(points, 1);
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Deterministic top-k beam search
+// ---------------------------------------------------------------------------------------------
+
+double right_orthonormality_error(const TensorTrain& t, int first) {
+  double err = 0.0;
+  for (int k = std::max(first, 0); k < t.dims(); ++k) {
+    const MatrixXd h = horizontal_unfolding(t, k);
+    MatrixXd g = h * h.transpose();
+    g -= MatrixXd::Identity(g.rows(), g.cols());
+    err = std::max(err, g.cwiseAbs().maxCoeff());
+  }
+  return err;
+}
+
+TopKResult top_k_beam(const TensorTrain& model, const PrefixContraction& prefix, const TopKConfig& config) {
+  check_top_k_config(config, "top_k_beam");
+  const int d = model.dims(), m = prefix.dims;
+  if (m < 0 || m >= d) throw std::invalid_argument("top_k_beam: prefix fixes " + std::to_string(m) + " dimensions, need [0, " + std::to_string(d) + ") so some stay free");
+  if (prefix.left.cols() != model.rank(m))
+    throw std::invalid_argument("top_k_beam: prefix vectors have " + std::to_string(prefix.left.cols()) + " columns, the TT's rank r_" + std::to_string(m) + " is " +
+                                std::to_string(model.rank(m)));
+  if (config.check_orthonormal) {
+    const double err = right_orthonormality_error(model, m + 1);
+    if (!(err <= config.orthonormal_tol))
+      throw std::invalid_argument("top_k_beam: cores " + std::to_string(m + 1) + ".." + std::to_string(d - 1) + " are not right-orthonormal (error " + num(err) +
+                                  " > tol " + num(config.orthonormal_tol) + "); prepare the model with prepare_for_top_k");
+  }
+  const int f = d - m;
+  const Index npts = prefix.left.rows();
+  // Beam size after each free dimension: grows as the product of sizes until it reaches k.
+  std::vector<int> beam(f + 1, 1);
+  Index max_w = 0, max_c = 0;
+  std::vector<MatrixXd> h(f);
+  for (int j = 0; j < f; ++j) {
+    const int n = model.size(m + j);
+    beam[j + 1] = static_cast<int>(std::min<long long>(config.k, static_cast<long long>(beam[j]) * n));
+    max_c = std::max<Index>(max_c, static_cast<Index>(beam[j]) * n);
+    max_w = std::max<Index>(max_w, static_cast<Index>(beam[j]) * n * model.rank(m + j + 1));
+    h[j] = horizontal_unfolding(model, m + j);
+  }
+  const int kk = beam[f];
+  int max_beam = 1;
+  for (int b : beam) max_beam = std::max(max_beam, b);
+  const int rmax = model.max_rank();
+
+  TopKResult res;
+  res.k = kk;
+  res.candidates.resize(npts * kk, f);
+  res.values.resize(npts, kk);
+  res.best.resize(npts, f);
+  res.best_value.resize(npts);
+
+#pragma omp parallel
+  {
+    // Per-thread workspace sized once for the largest step: nothing is allocated per point.
+    std::vector<double> vcur(static_cast<std::size_t>(max_beam) * rmax), vnext(vcur.size()), wbuf(max_w);
+    std::vector<double> score(max_c);
+    std::vector<int> order(max_c);
+    std::vector<int> path(static_cast<std::size_t>(max_beam) * f), path_next(path.size());
+#pragma omp for schedule(static, kChunk)
+    for (Index p = 0; p < npts; ++p) {
+      int nb = 1;
+      const int rm = model.rank(m);
+      for (int a = 0; a < rm; ++a) vcur[a] = prefix.left(p, a);
+      for (int j = 0; j < f; ++j) {
+        const int r0 = model.rank(m + j), r1 = model.rank(m + j + 1), n = model.size(m + j);
+        Eigen::Map<const RowMatrix> v(vcur.data(), nb, r0);
+        Eigen::Map<RowMatrix> w(wbuf.data(), nb, static_cast<Index>(n) * r1);
+        w.noalias() = v * h[j];
+        const bool last = (j == f - 1);
+        const int nc = nb * n;
+        for (int b = 0; b < nb; ++b)
+          for (int i = 0; i < n; ++i) {
+            const auto seg = w.row(b).segment(static_cast<Index>(i) * r1, r1);
+            double s = last ? seg(0) : seg.squaredNorm();
+            if (std::isnan(s)) s = -std::numeric_limits<double>::infinity();
+            score[b * n + i] = s;
+          }
+        std::iota(order.begin(), order.begin() + nc, 0);
+        const int keep = beam[j + 1];
+        std::partial_sort(order.begin(), order.begin() + keep, order.begin() + nc, [&](int x, int y) { return score[x] > score[y] || (score[x] == score[y] && x < y); });
+        for (int q = 0; q < keep; ++q) {
+          const int c = order[q], b = c / n, i = c % n;
+          const double* src = wbuf.data() + static_cast<std::size_t>(b) * n * r1 + static_cast<std::size_t>(i) * r1;
+          std::copy(src, src + r1, vnext.data() + static_cast<std::size_t>(q) * r1);
+          std::copy(path.data() + static_cast<std::size_t>(b) * f, path.data() + static_cast<std::size_t>(b) * f + j, path_next.data() + static_cast<std::size_t>(q) * f);
+          path_next[static_cast<std::size_t>(q) * f + j] = i;
+        }
+        std::swap(vcur, vnext);
+        std::swap(path, path_next);
+        nb = keep;
+      }
+      // The last step ranked by exact value, so the beam is sorted best first.
+      for (int q = 0; q < kk; ++q) {
+        for (int j = 0; j < f; ++j) res.candidates(p * kk + q, j) = path[static_cast<std::size_t>(q) * f + j];
+        res.values(p, q) = vcur[q];
+      }
+      res.best.row(p) = res.candidates.row(p * kk);
+      res.best_value(p) = vcur[0];
+    }
+  }
+  return res;
+}
+
+TopKResult top_k(const TensorTrain& t, const TopKConfig& config) {
+  check_top_k_config(config, "top_k");
+  TensorTrain o = t;
+  o.orthogonalize_right();
+  TopKConfig c = config;
+  c.check_orthonormal = false;  // just made so
+  return top_k_beam(o, no_prefix(1), c);
+}
+
+EntryRange estimate_range(const TensorTrain& t, int beam_width) {
+  TopKConfig cfg;
+  cfg.k = beam_width;
+  check_top_k_config(cfg, "estimate_range");
+  const int d = t.dims();
+  // Norm ranking is blind to sign, so the beams on T and -T keep the same prefixes: they find the
+  // entries of large magnitude. Subtracting the largest-magnitude entry b1 makes T - b1 (nearly)
+  // one-signed, and there the largest magnitude is the opposite extreme.
+  TopKResult hi = top_k(t, cfg);
+  TopKResult lo = top_k((-1.0) * t, cfg);
+  double b1 = 0.0;
+  for (int j = 0; j < hi.k; ++j)
+    if (std::abs(hi.values(0, j)) > std::abs(b1)) b1 = hi.values(0, j);
+  for (int j = 0; j < lo.k; ++j)
+    if (std::abs(lo.values(0, j)) > std::abs(b1)) b1 = -lo.values(0, j);
+  TensorTrain shifted = t - TensorTrain::constant(t.sizes(), b1);
+  if (b1 > 0) shifted *= -1.0;
+  TopKResult other = top_k(shifted, cfg);
+
+  IndexBatch all(hi.k + lo.k + other.k, d);
+  all << hi.candidates, lo.candidates, other.candidates;
+  const Eigen::VectorXd v = t.eval(all);
+  Index imin = 0, imax = 0;
+  EntryRange r;
+  r.min = v.minCoeff(&imin);
+  r.max = v.maxCoeff(&imax);
+  r.argmin.assign(all.row(imin).data(), all.row(imin).data() + d);
+  r.argmax.assign(all.row(imax).data(), all.row(imax).data() + d);
+  return r;
+}
+
+double positive_shift(const TensorTrain& t, double margin, int beam_width) {
+  if (!(margin >= 0.0 && margin <= 1e6)) throw std::invalid_argument("positive_shift: margin = " + num(margin) + " is outside [0, 1e6]");
+  const EntryRange r = estimate_range(t, beam_width);
+  const double span = r.max - r.min;
+  const double scale = span > 0 ? span : std::max(std::abs(r.max), 1.0);
+  return -r.min + margin * scale;
+}
+
+TensorTrain prepare_for_top_k(const TensorTrain& t, double shift) {
+  if (!std::isfinite(shift)) throw std::invalid_argument("prepare_for_top_k: shift = " + num(shift) + " is not finite");
+  TensorTrain out = (shift == 0.0) ? t : t + TensorTrain::constant(t.sizes(), shift);
+  out.orthogonalize_right();
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Prioritised sampling
+// ---------------------------------------------------------------------------------------------
+
+namespace {
+
+// The first failure a thread met, so the error reported is the same whatever the thread count.
+struct SampleError {
+  Index sample = -1;
+  int dim = 0;
+  int index = -1;  // -1: the whole marginal was not positive
+  double value = 0.0;
+  double largest = 0.0;
+};
+
+}  // namespace
+
+IndexBatch sample_prioritized(const TensorTrain& t, const PrefixContraction& prefix, int per_point, const SampleConfig& config, std::mt19937_64& rng) {
+  if (!(config.alpha >= 0.0 && config.alpha < 1.0)) throw std::invalid_argument("sample_prioritized: SampleConfig::alpha = " + num(config.alpha) + " is outside [0, 1)");
+  if (!(config.negative_tol >= 0.0 && config.negative_tol < 1.0))
+    throw std::invalid_argument("sample_prioritized: SampleConfig::negative_tol = " + num(config.negative_tol) + " is outside [0, 1)");
+  if (per_point < 0) throw std::invalid_argument("sample_prioritized: per_point = " + std::to_string(per_point) + " is negative");
+  const int d = t.dims(), m = prefix.dims;
+  if (m < 0 || m >= d) throw std::invalid_argument("sample_prioritized: prefix fixes " + std::to_string(m) + " dimensions, need [0, " + std::to_string(d) + ")");
+  if (prefix.left.cols() != t.rank(m))
+    throw std::invalid_argument("sample_prioritized: prefix vectors have " + std::to_string(prefix.left.cols()) + " columns, the TT's rank r_" + std::to_string(m) + " is " +
+                                std::to_string(t.rank(m)));
+  const int f = d - m;
+  const Index total = prefix.left.rows() * per_point;
+
+  // q[j].col(i) = G_{m+j}[i] s_{m+j+1} where s_k = sum over dimensions k..d-1 of the tail: the
+  // conditional marginal of index i at step j is then (current left vector) * q[j].col(i).
+  std::vector<MatrixXd> q(f);
+  Eigen::VectorXd s = Eigen::VectorXd::Ones(1);
+  int nmax = 1;
+  for (int j = f - 1; j >= 0; --j) {
+    const int k = m + j, n = t.size(k);
+    nmax = std::max(nmax, n);
+    q[j].resize(t.rank(k), n);
+    for (int i = 0; i < n; ++i) q[j].col(i).noalias() = t.slice(k, i) * s;
+    s = q[j].rowwise().sum();
+  }
+  std::vector<std::uint64_t> seeds(total);
+  for (auto& x : seeds) x = rng();
+
+  const double beta = 1.0 / (1.0 - config.alpha);
+  const int rmax = t.max_rank();
+  IndexBatch out(total, f);
+  SampleError first;
+#pragma omp parallel
+  {
+    Eigen::RowVectorXd a(rmax), b(rmax), prob(nmax);
+    SampleError mine;
+#pragma omp for schedule(static, kChunk)
+    for (Index smp = 0; smp < total; ++smp) {
+      std::uint64_t state = seeds[smp];
+      const Index p = smp / per_point;
+      a.head(t.rank(m)) = prefix.left.row(p);
+      for (int j = 0; j < f; ++j) {
+        const int k = m + j, r0 = t.rank(k), r1 = t.rank(k + 1), n = t.size(k);
+        prob.head(n).noalias() = a.head(r0) * q[j];
+        const double largest = prob.head(n).maxCoeff();
+        if (!(largest > 0.0) || !std::isfinite(largest)) {
+          if (mine.sample < 0) mine = {smp, k, -1, largest, largest};
+          break;
+        }
+        bool bad = false;
+        for (int i = 0; i < n && !bad; ++i) {
+          const double x = prob(i);
+          if (!std::isfinite(x) || x < -config.negative_tol * largest) {
+            if (mine.sample < 0) mine = {smp, k, i, x, largest};
+            bad = true;
+          } else if (x < 0.0) {
+            prob(i) = 0.0;  // round-off around a zero entry
+          }
+        }
+        if (bad) break;
+        if (config.alpha > 0.0)
+          for (int i = 0; i < n; ++i) prob(i) = std::pow(prob(i) / largest, beta);  // dividing first keeps the power in [0, 1]
+        double sum = 0.0;
+        for (int i = 0; i < n; ++i) sum += prob(i);
+        const double target = uniform01(state) * sum;
+        int pick = -1, last_positive = 0;
+        double cum = 0.0;
+        for (int i = 0; i < n; ++i) {
+          if (prob(i) > 0.0) last_positive = i;
+          cum += prob(i);
+          if (cum > target) {
+            pick = i;
+            break;
+          }
+        }
+        if (pick < 0) pick = last_positive;  // target rounded up to the full sum
+        out(smp, j) = pick;
+        b.head(r1).noalias() = a.head(r0) * t.slice(k, pick);
+        a.head(r1) = b.head(r1);
+      }
+    }
+#pragma omp critical(lsp_tt_sample_error)
+    if (mine.sample >= 0 && (first.sample < 0 || mine.sample < first.sample)) first = mine;
+  }
+  if (first.sample >= 0) {
+    const Index p = first.sample / per_point;
+    if (first.index < 0)
+      throw std::invalid_argument("sample_prioritized: point " + std::to_string(p) + ": the conditional marginal of dimension " + std::to_string(first.dim) +
+                                  " has largest value " + num(first.largest) + "; sampling needs a nonnegative TT with positive mass (shift it first)");
+    throw std::invalid_argument("sample_prioritized: point " + std::to_string(p) + ": the conditional marginal of dimension " + std::to_string(first.dim) +
+                                " is negative at index " + std::to_string(first.index) + " (" + num(first.value) + ", largest " + num(first.largest) +
+                                "); sampling needs a nonnegative TT (shift it first)");
+  }
+  return out;
+}
+
+IndexBatch sample_prioritized(const TensorTrain& t, int n, const SampleConfig& config, std::mt19937_64& rng) {
+  if (n < 0) throw std::invalid_argument("sample_prioritized: n = " + std::to_string(n) + " is negative");
+  return sample_prioritized(t, no_prefix(1), n, config, rng);
+}
+
+}  // namespace lsp::tt
