@@ -1,0 +1,11 @@
+# The HDF5 model store: one file per skill, written atomically, schema-versioned, validated on load.
+add_library(lsp_store model_store.cpp)
+target_include_directories(lsp_store PUBLIC ${PROJECT_SOURCE_DIR})
+if(TARGET HDF5::HDF5)
+  target_link_libraries(lsp_store PRIVATE HDF5::HDF5)
+else()
+  target_include_directories(lsp_store SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
+  target_compile_definitions(lsp_store PRIVATE ${HDF5_DEFINITIONS})
+  target_link_libraries(lsp_store PRIVATE ${HDF5_LIBRARIES})
+endif()
+target_link_libraries(lsp_store PUBLIC lsp_tt nlohmann_json::nlohmann_json PRIVATE spdlog::spdlog)
