@@ -11,7 +11,8 @@
 
 namespace lsp::planner::pddl {
 
-/// Type 0 is always the root type `object`; every other type has a parent (an index below or above).
+/// Type 0 is always the root type `object`; every other type has a parent. A parent named after '-'
+/// in :types must itself be declared in :types (or be `object`), so that a misspelt parent is an error.
 struct Type {
   std::string name;
   int parent = -1;

@@ -94,6 +94,8 @@ SExpr word(const Token& t) {
   return e;
 }
 
+constexpr std::size_t max_nesting = 256;
+
 // Iterative, so that a deeply nested (hostile) input cannot overflow the stack.
 SExpr read_list(Lexer& lex, const Token& open) {
   std::vector<SExpr> stack;
@@ -105,6 +107,9 @@ SExpr read_list(Lexer& lex, const Token& open) {
     const Token t = lex.next();
     switch (t.kind) {
       case Token::Kind::open: {
+        // Bounded so that the recursive consumers (and the tree's destructor) cannot overflow.
+        if (stack.size() >= max_nesting)
+          throw ParseError(t.where, "lists nested deeper than " + std::to_string(max_nesting));
         SExpr e;
         e.kind = SExpr::Kind::list;
         e.where = t.where;

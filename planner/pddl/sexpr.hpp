@@ -37,7 +37,8 @@ std::string lower(std::string_view s);
 
 /// Reads the single top-level list of `text`; `file` only names the source in errors. Comments run
 /// from ';' to the end of the line. Throws ParseError for an empty text, a ')' without its '(', a
-/// '(' never closed (unexpected end of file), or anything after the top-level list.
+/// '(' never closed (unexpected end of file), lists nested deeper than 256, or anything after the
+/// top-level list.
 SExpr read_sexpr(std::string_view text, const std::string& file);
 
 }  // namespace lsp::planner::pddl

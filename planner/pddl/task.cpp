@@ -134,6 +134,13 @@ std::vector<int> Task::applicable_operators(const SymbolicState& s) const {
 }
 
 Task ground(const Domain& domain, const Problem& problem, const GroundingOptions& options) {
+  bool constants_first = problem.objects.size() >= domain.constants.size();
+  for (std::size_t i = 0; constants_first && i < domain.constants.size(); ++i)
+    constants_first = problem.objects[i].name == domain.constants[i].name;
+  if (!constants_first)
+    throw std::invalid_argument("grounding: problem '" + problem.name + "' does not start with the " +
+                                std::to_string(domain.constants.size()) + " constants of domain '" + domain.name +
+                                "' (build problems with parse_problem)");
   Task task;
   task.domain = domain;
   task.problem = problem;

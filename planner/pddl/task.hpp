@@ -87,7 +87,8 @@ struct Task {
 
 /// Grounds every type-consistent instantiation of every action; instantiations whose static
 /// equalities fail or whose preconditions contradict themselves are dropped. Throws
-/// std::length_error if `options` bounds are exceeded.
+/// std::length_error if `options` bounds are exceeded, std::invalid_argument if the problem's
+/// objects do not start with the domain's constants.
 Task ground(const Domain& domain, const Problem& problem, const GroundingOptions& options = {});
 
 /// Loads `<dir>/domain.pddl` and `<dir>/problem.pddl` and grounds them.

@@ -506,3 +506,45 @@ TEST_CASE("symbolic states and goals from request text", "[pddl]") {
   CHECK(atom_names(t, g.negative) == atom_names(t, t.goal->negative));
   CHECK_FALSE(t.goal_from_literals({"(AtWall o)", "(not (AtWall o))"}, "symbolic_goal").satisfiable);
 }
+
+TEST_CASE("hostile input: deep nesting is refused, random edits never escape as anything but ParseError",
+          "[pddl]") {
+  // 256 lists may be open at once; the 257th '(' (column 257) is refused.
+  CHECK_THROWS_WITH(pddl::parse_domain(std::string(1000, '('), "deep.pddl"),
+                    "deep.pddl [line 1, col 257] lists nested deeper than 256");
+
+  std::vector<std::string> sources = {join(test_domain)};
+  for (const std::string domain : {"npm", "ppm", "pm"}) {
+    std::ifstream in(domains_dir / domain / "domain.pddl");
+    sources.emplace_back(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  const std::string alphabet = "()?-;:= \nabo";
+  std::mt19937_64 rng(7);
+  std::size_t parsed = 0, rejected = 0;
+  for (int trial = 0; trial < 4000; ++trial) {
+    std::string text = sources[static_cast<std::size_t>(trial) % sources.size()];
+    const int edits = 1 + static_cast<int>(rng() % 3);
+    for (int e = 0; e < edits; ++e) {
+      const std::size_t pos = rng() % text.size();
+      const char c = alphabet[rng() % alphabet.size()];
+      switch (rng() % 3) {
+        case 0: text.erase(pos, 1); break;
+        case 1: text.insert(pos, 1, c); break;
+        default: text[pos] = c; break;
+      }
+    }
+    try {
+      const pddl::Domain d = pddl::parse_domain(text, "fuzz.pddl");
+      ++parsed;
+      pddl::Problem p;
+      p.objects = d.constants;
+      (void)pddl::ground(d, p);
+    } catch (const pddl::ParseError& e) {
+      ++rejected;
+      CHECK(std::string(e.what()).rfind("fuzz.pddl [line ", 0) == 0);
+    }
+  }
+  // Both outcomes occur (an edit inside a comment or a name keeps the text valid; a stray paren not).
+  CHECK(parsed > 0);
+  CHECK(rejected > 0);
+}
