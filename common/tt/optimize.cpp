@@ -50,6 +50,31 @@ MatrixXd horizontal_unfolding(const TensorTrain& t, int k) {
   return h;
 }
 
+// Eigen's matrix product packs its operands into buffers of about (depth x rows) and (depth x
+// cols); above EIGEN_STACK_ALLOCATION_LIMIT (128 KiB) those come from the heap on every call. Cutting
+// the product into panels of at most kPanel^2 doubles (72 KiB) keeps them on the stack, so the beam
+// search allocates nothing per point, at no measurable cost in speed.
+constexpr Index kPanel = 96;
+
+// out = a b, computed panel by panel.
+void product_in_panels(const Eigen::Ref<const RowMatrix>& a, const MatrixXd& b, Eigen::Ref<RowMatrix> out) {
+  const Index rows = a.rows(), depth = a.cols(), cols = b.cols();
+  for (Index i0 = 0; i0 < rows; i0 += kPanel) {
+    const Index ih = std::min(kPanel, rows - i0);
+    for (Index j0 = 0; j0 < cols; j0 += kPanel) {
+      const Index jw = std::min(kPanel, cols - j0);
+      auto o = out.block(i0, j0, ih, jw);
+      for (Index k0 = 0; k0 < depth; k0 += kPanel) {
+        const Index kd = std::min(kPanel, depth - k0);
+        if (k0 == 0)
+          o.noalias() = a.block(i0, k0, ih, kd) * b.block(k0, j0, kd, jw);
+        else
+          o.noalias() += a.block(i0, k0, ih, kd) * b.block(k0, j0, kd, jw);
+      }
+    }
+  }
+}
+
 void check_top_k_config(const TopKConfig& c, const char* who) {
   if (c.k < 1 || c.k > 1000000) throw std::invalid_argument(std::string(who) + ": TopKConfig::k = " + std::to_string(c.k) + " is outside [1, 1000000]");
   if (!(c.orthonormal_tol > 0.0 && c.orthonormal_tol < 1.0))
@@ -263,7 +288,7 @@ TopKResult top_k_beam(const TensorTrain& model, const PrefixContraction& prefix,
         const int r0 = model.rank(m + j), r1 = model.rank(m + j + 1), n = model.size(m + j);
         Eigen::Map<const RowMatrix> v(vcur.data(), nb, r0);
         Eigen::Map<RowMatrix> w(wbuf.data(), nb, static_cast<Index>(n) * r1);
-        w.noalias() = v * h[j];
+        product_in_panels(v, h[j], w);
         const bool last = (j == f - 1);
         const int nc = nb * n;
         for (int b = 0; b < nb; ++b)
