@@ -1,5 +1,6 @@
 #include "planner/pddl/task.hpp"
 
+#include <algorithm>
 #include <cctype>
 #include <stdexcept>
 
@@ -220,6 +221,25 @@ Task load_task(const std::filesystem::path& dir, const GroundingOptions& options
   const Domain d = load_domain(dir / "domain.pddl");
   const Problem p = load_problem(dir / "problem.pddl", d);
   return ground(d, p, options);
+}
+
+std::string skill_of(std::string_view action_name) {
+  return std::string(action_name.substr(0, action_name.find('_')));
+}
+
+std::vector<std::string> find_domains(const std::filesystem::path& root) {
+  std::error_code ec;
+  if (!std::filesystem::is_directory(root, ec))
+    throw std::runtime_error("domains directory '" + root.string() + "' does not exist or is not a directory");
+  std::vector<std::string> out;
+  for (const auto& entry : std::filesystem::directory_iterator(root)) {
+    if (!entry.is_directory()) continue;
+    if (std::filesystem::is_regular_file(entry.path() / "domain.pddl") &&
+        std::filesystem::is_regular_file(entry.path() / "problem.pddl"))
+      out.push_back(entry.path().filename().string());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
 }
 
 bool applicable(const SymbolicState& s, const GroundOperator& op) {

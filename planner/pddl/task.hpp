@@ -94,6 +94,14 @@ Task ground(const Domain& domain, const Problem& problem, const GroundingOptions
 /// Loads `<dir>/domain.pddl` and `<dir>/problem.pddl` and grounds them.
 Task load_task(const std::filesystem::path& dir, const GroundingOptions& options = {});
 
+/// The skill policy an operator runs: its action name up to the first '_' ("place_toolmove" -> "place",
+/// "pivot" -> "pivot"), the paper's naming convention for Table IV.
+std::string skill_of(std::string_view action_name);
+
+/// Names of the subdirectories of `root` holding both domain.pddl and problem.pddl, sorted (e.g.
+/// models/domains -> {"npm", "pm", "ppm"}). Throws std::runtime_error if root is not a directory.
+std::vector<std::string> find_domains(const std::filesystem::path& root);
+
 /// Whether op's preconditions hold in s.
 bool applicable(const SymbolicState& s, const GroundOperator& op);
 /// The successor (delete, then add). Throws std::invalid_argument naming the operator if it is not

@@ -308,6 +308,16 @@ TEST_CASE("unreadable files are named; file errors carry the path", "[pddl]") {
   }
   CHECK_THROWS_WITH(pddl::load_domain(bad), bad.string() + " [line 3, col 1] unexpected end of file: '(' opened at "
                                                            "line 1, col 1 is never closed");
+  // find_domains lists only folders holding both files.
+  std::filesystem::create_directories(dir / "half");
+  std::ofstream(dir / "half" / "domain.pddl") << "(define (domain half))";
+  std::filesystem::create_directories(dir / "full");
+  std::ofstream(dir / "full" / "domain.pddl") << "(define (domain full))";
+  std::ofstream(dir / "full" / "problem.pddl") << "(define (problem f) (:domain full) (:init))";
+  CHECK(pddl::find_domains(dir) == std::vector<std::string>{"full"});
+  CHECK(pddl::load_task(dir / "full").operators.empty());
+  CHECK_THROWS_WITH(pddl::find_domains(missing), "domains directory '" + missing.string() +
+                                                     "' does not exist or is not a directory");
   std::filesystem::remove_all(dir);
 }
 
@@ -385,6 +395,10 @@ void goal_sequences(const pddl::Task& t, const pddl::SymbolicState& s, std::vect
 }  // namespace
 
 TEST_CASE("the three paper domains parse, with the Table V initial states and goals", "[pddl][domains]") {
+  const std::vector<std::string> listed = pddl::find_domains(domains_dir);
+  for (const std::string name : {"npm", "ppm", "pm"})
+    CHECK(std::find(listed.begin(), listed.end(), name) != listed.end());
+
   const pddl::Task npm = paper_domain("npm");
   CHECK(operator_names(npm) == std::set<std::string>{"push_wall", "pivot", "pull_wall", "pull_center"});
   CHECK(atom_names(npm, npm.init) == std::set<std::string>{"(OnTable o)"});
@@ -419,6 +433,10 @@ TEST_CASE("the three paper domains parse, with the Table V initial states and go
       all.insert(op.name);
     }
   CHECK(all.size() == 13);
+  // The paper: the part of an operator's name before the underscore is its skill policy.
+  std::set<std::string> skills;
+  for (const std::string& name : all) skills.insert(pddl::skill_of(name));
+  CHECK(skills == std::set<std::string>{"push", "pivot", "pull", "pick", "place"});
   std::set<std::string> spec;
   for (const auto& [name, s] : table_iv) spec.insert(name);
   CHECK(all == spec);
