@@ -494,3 +494,17 @@ TEST_CASE("sampling rejects bad alpha and negative TTs", "[tt][optimize]") {
   REQUIRE_THROWS_WITH(lsp::tt::sample_prioritized(neg, 200, {}, rng), Contains("nonnegative TT"));
   REQUIRE_THROWS_WITH(lsp::tt::sample_prioritized(0.0 * t, 5, {}, rng), Contains("positive mass"));
 }
+
+TEST_CASE("top-k breaks ties deterministically: lower beam position, then lower index", "[tt][optimize]") {
+  // A constant tensor whose trailing cores are exactly right-orthonormal (four entries 0.5), so
+  // every score ties exactly and the order is decided by the tie-break alone.
+  const TensorTrain t = TensorTrain::rank_one({Eigen::VectorXd::Constant(3, 2.0), Eigen::VectorXd::Constant(4, 0.5), Eigen::VectorXd::Constant(4, 0.5)});
+  REQUIRE(lsp::tt::right_orthonormality_error(t, 1) == 0.0);
+  lsp::tt::TopKConfig cfg;
+  cfg.k = 3;
+  const lsp::tt::TopKResult res = lsp::tt::top_k_beam(t, lsp::tt::no_prefix(1), cfg);
+  REQUIRE(row(res.candidates, 0) == std::vector<int>{0, 0, 0});
+  REQUIRE(row(res.candidates, 1) == std::vector<int>{0, 0, 1});
+  REQUIRE(row(res.candidates, 2) == std::vector<int>{0, 0, 2});
+  for (int j = 0; j < 3; ++j) REQUIRE(res.values(0, j) == 0.5);  // products of powers of 2: exact
+}
