@@ -10,7 +10,9 @@
 // the slider's own axes, rotations about the object) would then act along the wrong directions. The
 // planar contact dynamics and the velocity kinematics are invariant under rigid motions of the world,
 // so the relative pose is an exactly equivalent regulation problem, with the same distances and
-// relative angles, hence the same value.
+// relative angles, hence the same value. (Push actions live in the face frame, so they need no
+// mapping; pull/pick/place velocities are in the skill frame = the goal frame: a world executor
+// rotates them by the goal orientation.)
 // Pivot: the goal-augmented concatenation (beta_start, beta_goal) of Eq. 13.
 //
 // Batches: row p of `start` pairs with row p of `goal`; a single-row goal is used for every start.

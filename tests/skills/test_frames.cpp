@@ -136,3 +136,28 @@ TEST_CASE("pivot Gamma concatenates start and goal angles; Phi returns beta", "[
   CHECK_THROWS_WITH(lsp::skills::skill_gamma("fly", s, g), Catch::Contains("unknown skill 'fly'") && Catch::Contains("push, pivot, pull, pick, place"));
   CHECK_THROWS_WITH(lsp::skills::gamma_pivot(s, PointBatch::Zero(2, 1)), Catch::Contains("rows"));
 }
+
+TEST_CASE("push dynamics are equivariant: the world motion does not depend on the goal frame", "[skills][frames]") {
+  // The justification for Gamma = relative pose: stepping the skill in two different goal frames and
+  // mapping back with Phi gives the same world slider motion (pusher actions live in the face frame).
+  const auto s = lsp::skills::make_skill("push");
+  std::mt19937_64 rng(17);
+  const PointBatch world = random_batch(rng, 100, {{-0.2, 0.2}, {-0.2, 0.2}, {-kPi, kPi}});
+  const PointBatch g1 = random_batch(rng, 100, {{-0.1, 0.1}, {-0.1, 0.1}, {-kPi, kPi}});
+  const PointBatch g2 = random_batch(rng, 100, {{-0.1, 0.1}, {-0.1, 0.1}, {-kPi, kPi}});
+  PointBatch u = random_batch(rng, 100, {{0.0, 0.1}, {-0.1, 0.1}, {0, 0}});
+  for (int i = 0; i < 5; ++i) {
+    const lsp::skills::PushContact contact{0.0, 0.01 * i, i % 4};
+    for (int p = 0; p < u.rows(); ++p) u(p, 2) = contact.face;
+    PointBatch x1 = lsp::skills::gamma_push(world, g1, contact), x2 = lsp::skills::gamma_push(world, g2, contact);
+    s->step(x1, u, x1);
+    s->step(x2, u, x2);
+    const PointBatch w1 = lsp::skills::phi_push(x1, g1), w2 = lsp::skills::phi_push(x2, g2);
+    for (int p = 0; p < w1.rows(); ++p) {
+      CHECK(w1(p, 0) == Approx(w2(p, 0)).margin(kTol));
+      CHECK(w1(p, 1) == Approx(w2(p, 1)).margin(kTol));
+      CHECK(angle_gap(w1(p, 2), w2(p, 2)) < kTol);
+      CHECK(x1(p, 4) == Approx(x2(p, 4)).margin(kTol));
+    }
+  }
+}

@@ -7,6 +7,7 @@
 #include <limits>
 #include <random>
 
+#include "common/skills/pivot.hpp"
 #include "common/skills/skill.hpp"
 
 using lsp::skills::kPi;
@@ -301,4 +302,28 @@ TEST_CASE("success: position error < 0.03 m and orientation error < 15 degrees",
     e(k) = 2 * kPi - 14 * deg;  // wrapped
     CHECK(ok(e));
   }
+}
+
+TEST_CASE("pivot box centre: the box touches the wall and the floor without entering them", "[skills][pivot]") {
+  // A box of half-sides (l1, l2) rotated by beta has half-extents l1 cos b + l2 sin b (x) and
+  // l1 sin b + l2 cos b (y); placing the centre there puts its lowest corner on the floor and its
+  // wall-side corner on the wall. Check it on the corners themselves (either rotation sense).
+  const auto s = make_skill("pivot");
+  const auto& pv = dynamic_cast<const lsp::skills::PivotSkill&>(*s);
+  const double l1 = pv.half_length(), l2 = pv.half_height();
+  Eigen::VectorXd betas = Eigen::VectorXd::LinSpaced(31, 0.0, kPi / 2);
+  const auto centres = lsp::skills::pivot_box_centre(betas, l1, l2);
+  for (int i = 0; i < betas.size(); ++i) {
+    const double c = std::cos(betas(i)), sn = std::sin(betas(i));
+    double min_x = 1e9, min_y = 1e9;
+    for (double a : {-l1, l1})
+      for (double b : {-l2, l2}) {
+        min_x = std::min(min_x, centres(i, 0) + c * a - sn * b);
+        min_y = std::min(min_y, centres(i, 1) + sn * a + c * b);
+      }
+    CHECK(min_x == Approx(0.0).margin(1e-15));
+    CHECK(min_y == Approx(0.0).margin(1e-15));
+  }
+  CHECK(lsp::skills::pivot_box_centre(0.0, l1, l2).isApprox(Eigen::Vector2d(l1, l2)));
+  CHECK(lsp::skills::pivot_box_centre(kPi / 2, l1, l2).isApprox(Eigen::Vector2d(l2, l1)));
 }
