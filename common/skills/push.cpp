@@ -149,9 +149,9 @@ void PushSkill::reward(const tt::PointBatch& x, const tt::PointBatch& u, Eigen::
   check_batch(x, u);
   if (r.size() != x.rows()) throw std::invalid_argument("push: reward vector has " + std::to_string(r.size()) + " entries, expected " + std::to_string(x.rows()));
   for (Eigen::Index p = 0; p < x.rows(); ++p) {
-    const double pos = std::hypot(x(p, kX), x(p, kY));
+    const double pos = std::sqrt(x(p, kX) * x(p, kX) + x(p, kY) * x(p, kY));
     const double ori = std::abs(wrap_angle(x(p, kTheta)));
-    const double act = std::hypot(u(p, kVn), u(p, kVt));
+    const double act = std::sqrt(u(p, kVn) * u(p, kVn) + u(p, kVt) * u(p, kVt));
     const double cf = face_index(x(p, kFace)) != face_index(u(p, kNextFace)) ? 1.0 : 0.0;
     r(p) = -(cost(pos, ori, act) + w_face_ * cf);
   }
@@ -161,7 +161,7 @@ void PushSkill::success(const tt::PointBatch& x, Eigen::Ref<BoolArray> ok) const
   check_rows(x, 6, "state");
   if (ok.size() != x.rows()) throw std::invalid_argument("push: success array has " + std::to_string(ok.size()) + " entries, expected " + std::to_string(x.rows()));
   for (Eigen::Index p = 0; p < x.rows(); ++p)
-    ok(p) = succeeded(std::hypot(x(p, kX), x(p, kY)), std::abs(wrap_angle(x(p, kTheta))));
+    ok(p) = succeeded(std::sqrt(x(p, kX) * x(p, kX) + x(p, kY) * x(p, kY)), std::abs(wrap_angle(x(p, kTheta))));
 }
 
 }  // namespace lsp::skills

@@ -10,6 +10,7 @@
 namespace lsp::skills {
 
 double wrap_angle(double a) {
+  if (a > -kPi && a <= kPi) return a;  // the common case, and remainder() is slow
   // remainder() gives [-pi, pi]; map the -pi end to +pi so the range is (-pi, pi].
   double w = std::remainder(a, 2.0 * kPi);
   if (w <= -kPi) w += 2.0 * kPi;

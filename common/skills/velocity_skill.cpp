@@ -63,7 +63,10 @@ void VelocitySkill::reward(const tt::PointBatch& x, const tt::PointBatch& u, Eig
   for (Eigen::Index p = 0; p < x.rows(); ++p) {
     double pos2 = 0.0, ang2 = 0.0;
     for (int k = 0; k < n_pos_; ++k) pos2 += x(p, k) * x(p, k);
-    for (int k = n_pos_; k < n_pos_ + n_ang_; ++k) ang2 += std::pow(wrap_angle(x(p, k)), 2);
+    for (int k = n_pos_; k < n_pos_ + n_ang_; ++k) {
+      const double a = wrap_angle(x(p, k));
+      ang2 += a * a;
+    }
     r(p) = -cost(std::sqrt(pos2), std::sqrt(ang2), u.row(p).norm());
   }
 }
@@ -74,7 +77,10 @@ void VelocitySkill::success(const tt::PointBatch& x, Eigen::Ref<BoolArray> ok) c
   for (Eigen::Index p = 0; p < x.rows(); ++p) {
     double pos2 = 0.0, ang2 = 0.0;
     for (int k = 0; k < n_pos_; ++k) pos2 += x(p, k) * x(p, k);
-    for (int k = n_pos_; k < n_pos_ + n_ang_; ++k) ang2 += std::pow(wrap_angle(x(p, k)), 2);
+    for (int k = n_pos_; k < n_pos_ + n_ang_; ++k) {
+      const double a = wrap_angle(x(p, k));
+      ang2 += a * a;
+    }
     ok(p) = succeeded(std::sqrt(pos2), std::sqrt(ang2));
   }
 }
