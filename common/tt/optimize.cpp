@@ -57,7 +57,7 @@ MatrixXd horizontal_unfolding(const TensorTrain& t, int k) {
 constexpr Index kPanel = 96;
 
 // out = a b, computed panel by panel.
-void product_in_panels(const Eigen::Ref<const RowMatrix>& a, const MatrixXd& b, Eigen::Ref<RowMatrix> out) {
+void product_in_panels(const Eigen::Ref<const RowMatrix>& a, const Eigen::Ref<const MatrixXd>& b, Eigen::Ref<RowMatrix> out) {
   const Index rows = a.rows(), depth = a.cols(), cols = b.cols();
   for (Index i0 = 0; i0 < rows; i0 += kPanel) {
     const Index ih = std::min(kPanel, rows - i0);
@@ -149,35 +149,88 @@ ConditionedTT condition(const TensorTrain& t, const Grid& grid, const std::vecto
   return out;
 }
 
+namespace {
+
+// Points per block of the prefix contraction: enough rows per node for the products to run at
+// matrix-matrix speed, few enough that the block's buffers stay in cache.
+constexpr Index kPrefixBlock = 256;
+
+// left.row(p) = prod_k ((1 - w_pk) G_k[lo_pk] + w_pk G_k[lo_pk + 1]) for k < m, bracket(p, k) giving
+// (lo_pk, w_pk). Instead of two vector-matrix products per point and dimension, the points of a block
+// that use node i of dimension k are gathered (scaled by their weight) and multiplied by G_k[i] at
+// once, then scattered back: the same arithmetic at matrix-matrix speed.
+template <class BracketAt>
+RowMatrix contract_prefix(const TensorTrain& t, int m, Index npts, const BracketAt& bracket) {
+  RowMatrix left(npts, t.rank(m));
+  if (npts == 0) return left;
+  if (m == 0) {
+    left.setOnes();
+    return left;
+  }
+  const int rmax = t.max_rank();
+  int nmax = 1;
+  for (int k = 0; k < m; ++k) nmax = std::max(nmax, t.size(k));
+  const Index nblocks = (npts + kPrefixBlock - 1) / kPrefixBlock;
+#pragma omp parallel
+  {
+    RowMatrix cur(kPrefixBlock, rmax), next(kPrefixBlock, rmax), gathered(2 * kPrefixBlock, rmax), product(2 * kPrefixBlock, rmax);
+    std::vector<int> count(nmax + 1), slot_point(2 * kPrefixBlock);
+    std::vector<double> slot_weight(2 * kPrefixBlock);
+    std::vector<Bracket> br(kPrefixBlock);
+#pragma omp for schedule(dynamic, 1)
+    for (Index blk = 0; blk < nblocks; ++blk) {
+      const Index p0 = blk * kPrefixBlock;
+      const int np = static_cast<int>(std::min(kPrefixBlock, npts - p0));
+      cur.topLeftCorner(np, 1).setOnes();
+      for (int k = 0; k < m; ++k) {
+        const int r0 = t.rank(k), r1 = t.rank(k + 1), n = t.size(k);
+        // Counting sort of the (node, point, weight) uses by node.
+        std::fill(count.begin(), count.begin() + n + 1, 0);
+        for (int q = 0; q < np; ++q) {
+          br[q] = bracket(p0 + q, k);
+          ++count[br[q].lo + 1];
+          if (br[q].w > 0.0) ++count[br[q].lo + 2];
+        }
+        for (int i = 0; i < n; ++i) count[i + 1] += count[i];
+        for (int q = 0; q < np; ++q) {
+          const int a = count[br[q].lo]++;
+          slot_point[a] = q;
+          slot_weight[a] = 1.0 - br[q].w;
+          if (br[q].w > 0.0) {
+            const int b = count[br[q].lo + 1]++;
+            slot_point[b] = q;
+            slot_weight[b] = br[q].w;
+          }
+        }
+        // count[i] is now the end of node i's slots (and the start of node i + 1's).
+        next.topLeftCorner(np, r1).setZero();
+        int start = 0;
+        for (int i = 0; i < n; ++i) {
+          const int end = count[i], cnt = end - start;
+          if (cnt == 0) continue;
+          for (int a = start; a < end; ++a) gathered.row(a - start).head(r0) = slot_weight[a] * cur.row(slot_point[a]).head(r0);
+          product_in_panels(gathered.topLeftCorner(cnt, r0), t.slice(k, i), product.topLeftCorner(cnt, r1));
+          for (int a = start; a < end; ++a) next.row(slot_point[a]).head(r1) += product.row(a - start).head(r1);
+          start = end;
+        }
+        std::swap(cur, next);
+      }
+      left.middleRows(p0, np) = cur.topLeftCorner(np, t.rank(m));
+    }
+  }
+  return left;
+}
+
+}  // namespace
+
 PrefixContraction condition_prefix(const TensorTrain& t, const Grid& grid, const PointBatch& x) {
   const int m = static_cast<int>(x.cols());
   if (m > t.dims()) throw std::invalid_argument("condition_prefix: points have " + std::to_string(m) + " columns, the TT has " + std::to_string(t.dims()) + " dimensions");
   check_grid_prefix(t, grid, m, "condition_prefix");
   if (!x.allFinite()) throw std::invalid_argument("condition_prefix: the point batch holds a non-finite value");
-  const Index n = x.rows();
   PrefixContraction out;
   out.dims = m;
-  out.left.resize(n, t.rank(m));
-  const int rmax = t.max_rank();
-#pragma omp parallel
-  {
-    Eigen::RowVectorXd a(rmax), b(rmax), c(rmax);
-#pragma omp for schedule(static, kChunk)
-    for (Index p = 0; p < n; ++p) {
-      a(0) = 1.0;
-      for (int k = 0; k < m; ++k) {
-        const int r0 = t.rank(k), r1 = t.rank(k + 1);
-        const Bracket br = grid.axis(k).bracket(x(p, k));
-        b.head(r1).noalias() = a.head(r0) * t.slice(k, br.lo);
-        if (br.w > 0.0) {
-          c.head(r1).noalias() = a.head(r0) * t.slice(k, br.lo + 1);
-          b.head(r1) = (1.0 - br.w) * b.head(r1) + br.w * c.head(r1);
-        }
-        a.head(r1) = b.head(r1);
-      }
-      out.left.row(p) = a.head(t.rank(m));
-    }
-  }
+  out.left = contract_prefix(t, m, x.rows(), [&](Index p, int k) { return grid.axis(k).bracket(x(p, k)); });
   return out;
 }
 
@@ -189,25 +242,9 @@ PrefixContraction condition_prefix(const TensorTrain& t, const IndexBatch& idx) 
       if (idx(p, k) < 0 || idx(p, k) >= t.size(k))
         throw std::invalid_argument("condition_prefix: index " + std::to_string(idx(p, k)) + " of row " + std::to_string(p) + " is outside [0, " +
                                     std::to_string(t.size(k)) + ") in dimension " + std::to_string(k));
-  const Index n = idx.rows();
   PrefixContraction out;
   out.dims = m;
-  out.left.resize(n, t.rank(m));
-  const int rmax = t.max_rank();
-#pragma omp parallel
-  {
-    Eigen::RowVectorXd a(rmax), b(rmax);
-#pragma omp for schedule(static, kChunk)
-    for (Index p = 0; p < n; ++p) {
-      a(0) = 1.0;
-      for (int k = 0; k < m; ++k) {
-        const int r0 = t.rank(k), r1 = t.rank(k + 1);
-        b.head(r1).noalias() = a.head(r0) * t.slice(k, idx(p, k));
-        a.head(r1) = b.head(r1);
-      }
-      out.left.row(p) = a.head(t.rank(m));
-    }
-  }
+  out.left = contract_prefix(t, m, idx.rows(), [&](Index p, int k) { return Bracket{idx(p, k), 0.0}; });
   return out;
 }
 
