@@ -152,7 +152,10 @@ void ParamSet::apply_axis(const nlohmann::json& o, AxisSpec& a, const std::strin
       if (*it != kind) fail(f, "= " + it->dump() + " cannot change; the axis is " + kind);
     } else if (k == "values") {
       if (!a.categorical) fail(f, "is only for categorical axes");
-      if (!it->is_array() || it->get<std::vector<double>>() != a.values)
+      bool numbers = it->is_array();
+      if (numbers)
+        for (const auto& v : *it) numbers = numbers && v.is_number();
+      if (!numbers || it->get<std::vector<double>>() != a.values)
         fail(f, "= " + it->dump() + " cannot change; the model's values are " + nlohmann::json(a.values).dump());
     } else if (k == "nodes") {
       if (a.categorical) fail(f, "does not apply to a categorical axis");

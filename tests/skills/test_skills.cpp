@@ -165,6 +165,9 @@ TEST_CASE("bad overrides name the field, the value and the allowed range", "[ski
   CHECK_THROWS_WITH(make_skill("push", {{"state_grid", {{"f_c", {{"nodes", 3}}}}}}), Contains("state_grid.f_c.nodes") && Contains("categorical"));
   CHECK_THROWS_WITH(make_skill("push", {{"skill", "pull"}}), Contains("'skill'") && Contains("push"));
   CHECK_THROWS_WITH(make_skill("push", {{"pusher_radius", {{"value", 0.01}, {"unit", "mm"}}}}), Contains("pusher_radius.unit") && Contains("\"m\""));
+  CHECK_THROWS_WITH(make_skill("push", {{"action_grid", {{"f_n", {{"values", {"a", "b"}}}}}}}), Contains("action_grid.f_n.values") && Contains("[0.0,1.0,2.0,3.0]"));
+  CHECK_THROWS_WITH(make_skill("push", {{"state_grid", {{"gap", {{"hi", 0.05}}}}}}), Contains("state_grid.gap.hi") && Contains("0.035"));
+  CHECK(make_skill("push", {{"gap_max", 0.05}})->state_grid().axis(3).hi() == 0.05);
   CHECK_THROWS_WITH(make_skill("pull", json::array({1, 2})), Contains("pull") && Contains("JSON object"));
 }
 
