@@ -75,6 +75,15 @@ void product_in_panels(const Eigen::Ref<const RowMatrix>& a, const Eigen::Ref<co
   }
 }
 
+// A beam candidate: its score and its position b n + i (beam entry b, index i).
+struct Scored {
+  double score;
+  int pos;
+};
+
+// A strict total order (score, then position), so the kept set and its order are unique.
+inline bool better(const Scored& x, const Scored& y) { return x.score > y.score || (x.score == y.score && x.pos < y.pos); }
+
 void check_top_k_config(const TopKConfig& c, const char* who) {
   if (c.k < 1 || c.k > 1000000) throw std::invalid_argument(std::string(who) + ": TopKConfig::k = " + std::to_string(c.k) + " is outside [1, 1000000]");
   if (!(c.orthonormal_tol > 0.0 && c.orthonormal_tol < 1.0))
@@ -309,53 +318,69 @@ TopKResult top_k_beam(const TensorTrain& model, const PrefixContraction& prefix,
   res.best.resize(npts, f);
   res.best_value.resize(npts);
 
+  // Points are searched in blocks: their beams are stacked so that each step is one matrix product
+  // (block beams x r) times (r x n r') rather than one small product per point. The block is as
+  // large as a ~2 MiB product buffer allows, at most 64 points.
+  const Index block = std::max<Index>(1, std::min<Index>(64, (Index{1} << 18) / std::max<Index>(max_w, 1)));
+  const Index nblocks = (npts + block - 1) / block;
+
 #pragma omp parallel
   {
     // Per-thread workspace sized once for the largest step: nothing is allocated per point.
-    std::vector<double> vcur(static_cast<std::size_t>(max_beam) * rmax), vnext(vcur.size()), wbuf(max_w);
-    std::vector<double> score(max_c);
-    std::vector<int> order(max_c);
-    std::vector<int> path(static_cast<std::size_t>(max_beam) * f), path_next(path.size());
-#pragma omp for schedule(static, kChunk)
-    for (Index p = 0; p < npts; ++p) {
-      int nb = 1;
+    const std::size_t vsize = static_cast<std::size_t>(block) * max_beam * rmax, psize = static_cast<std::size_t>(block) * max_beam * f;
+    std::vector<double> vcur(vsize), vnext(vsize), wbuf(static_cast<std::size_t>(block) * max_w);
+    std::vector<Scored> cand(max_c);
+    std::vector<int> path(psize), path_next(psize);
+#pragma omp for schedule(dynamic, 1)
+    for (Index blk = 0; blk < nblocks; ++blk) {
+      const Index p0 = blk * block;
+      const int np = static_cast<int>(std::min(block, npts - p0));
       const int rm = model.rank(m);
-      for (int a = 0; a < rm; ++a) vcur[a] = prefix.left(p, a);
+      for (int q = 0; q < np; ++q)
+        for (int a = 0; a < rm; ++a) vcur[static_cast<std::size_t>(q) * rm + a] = prefix.left(p0 + q, a);
       for (int j = 0; j < f; ++j) {
         const int r0 = model.rank(m + j), r1 = model.rank(m + j + 1), n = model.size(m + j);
-        Eigen::Map<const RowMatrix> v(vcur.data(), nb, r0);
-        Eigen::Map<RowMatrix> w(wbuf.data(), nb, static_cast<Index>(n) * r1);
+        const int nb = beam[j], keep = beam[j + 1];
+        const Index wcols = static_cast<Index>(n) * r1;
+        // Row q nb + b of v (and of w) is beam entry b of point q.
+        Eigen::Map<const RowMatrix> v(vcur.data(), static_cast<Index>(np) * nb, r0);
+        Eigen::Map<RowMatrix> w(wbuf.data(), static_cast<Index>(np) * nb, wcols);
         product_in_panels(v, h[j], w);
         const bool last = (j == f - 1);
         const int nc = nb * n;
-        for (int b = 0; b < nb; ++b)
-          for (int i = 0; i < n; ++i) {
-            const auto seg = w.row(b).segment(static_cast<Index>(i) * r1, r1);
-            double s = last ? seg(0) : seg.squaredNorm();
-            if (std::isnan(s)) s = -std::numeric_limits<double>::infinity();
-            score[b * n + i] = s;
+        for (int q = 0; q < np; ++q) {
+          for (int b = 0; b < nb; ++b)
+            for (int i = 0; i < n; ++i) {
+              const auto seg = w.row(static_cast<Index>(q) * nb + b).segment(static_cast<Index>(i) * r1, r1);
+              double sc = last ? seg(0) : seg.squaredNorm();
+              if (std::isnan(sc)) sc = -std::numeric_limits<double>::infinity();
+              cand[b * n + i] = {sc, b * n + i};
+            }
+          if (keep < nc) std::nth_element(cand.begin(), cand.begin() + keep, cand.begin() + nc, better);
+          std::sort(cand.begin(), cand.begin() + keep, better);
+          for (int e = 0; e < keep; ++e) {
+            const int c = cand[e].pos, b = c / n, i = c % n;
+            const std::size_t from = static_cast<std::size_t>(q) * nb + b, to = static_cast<std::size_t>(q) * keep + e;
+            const double* src = wbuf.data() + from * wcols + static_cast<std::size_t>(i) * r1;
+            std::copy(src, src + r1, vnext.data() + to * r1);
+            std::copy(path.data() + from * f, path.data() + from * f + j, path_next.data() + to * f);
+            path_next[to * f + j] = i;
           }
-        std::iota(order.begin(), order.begin() + nc, 0);
-        const int keep = beam[j + 1];
-        std::partial_sort(order.begin(), order.begin() + keep, order.begin() + nc, [&](int x, int y) { return score[x] > score[y] || (score[x] == score[y] && x < y); });
-        for (int q = 0; q < keep; ++q) {
-          const int c = order[q], b = c / n, i = c % n;
-          const double* src = wbuf.data() + static_cast<std::size_t>(b) * n * r1 + static_cast<std::size_t>(i) * r1;
-          std::copy(src, src + r1, vnext.data() + static_cast<std::size_t>(q) * r1);
-          std::copy(path.data() + static_cast<std::size_t>(b) * f, path.data() + static_cast<std::size_t>(b) * f + j, path_next.data() + static_cast<std::size_t>(q) * f);
-          path_next[static_cast<std::size_t>(q) * f + j] = i;
         }
         std::swap(vcur, vnext);
         std::swap(path, path_next);
-        nb = keep;
       }
-      // The last step ranked by exact value, so the beam is sorted best first.
-      for (int q = 0; q < kk; ++q) {
-        for (int j = 0; j < f; ++j) res.candidates(p * kk + q, j) = path[static_cast<std::size_t>(q) * f + j];
-        res.values(p, q) = vcur[q];
+      // The last step ranked by exact value, so each beam is sorted best first.
+      for (int q = 0; q < np; ++q) {
+        const Index p = p0 + q;
+        for (int e = 0; e < kk; ++e) {
+          const std::size_t at = static_cast<std::size_t>(q) * kk + e;
+          for (int j = 0; j < f; ++j) res.candidates(p * kk + e, j) = path[at * f + j];
+          res.values(p, e) = vcur[at];
+        }
+        res.best.row(p) = res.candidates.row(p * kk);
+        res.best_value(p) = res.values(p, 0);
       }
-      res.best.row(p) = res.candidates.row(p * kk);
-      res.best_value(p) = vcur[0];
     }
   }
   return res;
