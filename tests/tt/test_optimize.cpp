@@ -508,3 +508,21 @@ TEST_CASE("top-k breaks ties deterministically: lower beam position, then lower 
   REQUIRE(row(res.candidates, 2) == std::vector<int>{0, 0, 2});
   for (int j = 0; j < 3; ++j) REQUIRE(res.values(0, j) == 0.5);  // products of powers of 2: exact
 }
+
+TEST_CASE("batched beam search equals one search per point", "[tt][optimize]") {
+  // 300 states span several blocks of points; each must get exactly what a search of its own gets.
+  const Grid g = uniform_grid(5, 7, -1, 1);
+  const TensorTrain t = sum_of(random_terms(g.sizes(), 4, 0.0, 1.0, 123));
+  const TensorTrain model = lsp::tt::prepare_for_top_k(t, 0.0);
+  const PointBatch states = random_points(g.slice(0, 2), 300, 9);
+  lsp::tt::TopKConfig cfg;
+  cfg.k = 7;
+  const lsp::tt::TopKResult all = lsp::tt::top_k_beam(model, lsp::tt::condition_prefix(model, g, states), cfg);
+  for (int p = 0; p < states.rows(); ++p) {
+    const lsp::tt::TopKResult one = lsp::tt::top_k_beam(model, lsp::tt::condition_prefix(model, g, states.row(p)), cfg);
+    INFO("point " << p);
+    REQUIRE(one.candidates == all.candidates.middleRows(p * cfg.k, cfg.k));
+    // Products of different shapes may sum in a different order: a few ulps of O(1) values.
+    REQUIRE((one.values.row(0) - all.values.row(p)).cwiseAbs().maxCoeff() < 1e-13);
+  }
+}
