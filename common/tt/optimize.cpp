@@ -1,11 +1,8 @@
 #include "common/tt/optimize.hpp"
 
-#include <omp.h>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <numeric>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -16,7 +13,7 @@ namespace {
 using Eigen::Index;
 using Eigen::MatrixXd;
 
-// Points per OpenMP chunk: each point costs at least one small matrix product per dimension.
+// Samples per OpenMP chunk: each costs two small vector-matrix products per dimension.
 constexpr Index kChunk = 16;
 
 std::string num(double x) {
@@ -52,8 +49,8 @@ MatrixXd horizontal_unfolding(const TensorTrain& t, int k) {
 
 // Eigen's matrix product packs its operands into buffers of about (depth x rows) and (depth x
 // cols); above EIGEN_STACK_ALLOCATION_LIMIT (128 KiB) those come from the heap on every call. Cutting
-// the product into panels of at most kPanel^2 doubles (72 KiB) keeps them on the stack, so the beam
-// search allocates nothing per point, at no measurable cost in speed.
+// the product into panels of at most kPanel^2 doubles (72 KiB) keeps them on the stack, so prefix
+// conditioning and beam search allocate nothing per point, at no measurable cost in speed.
 constexpr Index kPanel = 96;
 
 // out = a b, computed panel by panel.
@@ -403,8 +400,11 @@ EntryRange estimate_range(const TensorTrain& t, int beam_width) {
   // Norm ranking is blind to sign, so the beams on T and -T keep the same prefixes: they find the
   // entries of large magnitude. Subtracting the largest-magnitude entry b1 makes T - b1 (nearly)
   // one-signed, and there the largest magnitude is the opposite extreme.
-  TopKResult hi = top_k(t, cfg);
-  TopKResult lo = top_k((-1.0) * t, cfg);
+  TensorTrain o = t;
+  o.orthogonalize_right();
+  cfg.check_orthonormal = false;  // just made so; -o too, since scaling by -1 only flips signs
+  const TopKResult hi = top_k_beam(o, no_prefix(1), cfg);
+  const TopKResult lo = top_k_beam((-1.0) * o, no_prefix(1), cfg);
   double b1 = 0.0;
   for (int j = 0; j < hi.k; ++j)
     if (std::abs(hi.values(0, j)) > std::abs(b1)) b1 = hi.values(0, j);
@@ -412,7 +412,7 @@ EntryRange estimate_range(const TensorTrain& t, int beam_width) {
     if (std::abs(lo.values(0, j)) > std::abs(b1)) b1 = -lo.values(0, j);
   TensorTrain shifted = t - TensorTrain::constant(t.sizes(), b1);
   if (b1 > 0) shifted *= -1.0;
-  TopKResult other = top_k(shifted, cfg);
+  const TopKResult other = top_k(shifted, cfg);
 
   IndexBatch all(hi.k + lo.k + other.k, d);
   all << hi.candidates, lo.candidates, other.candidates;
