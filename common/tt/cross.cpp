@@ -41,20 +41,48 @@ std::vector<int> match_rows(const IndexBatch& now, const IndexBatch& before) {
   return pos;
 }
 
+// Former pivots are kept while their residual is at least this fraction of the largest (see prrlu).
+// Measured on the lsp-bench cases: 0.5 cuts evaluations by 2-2.5x against 1 (always the largest pivot)
+// with the same accuracy; 0.2 saves little more.
+constexpr double kSticky = 0.5;
+
 struct LuPivots {
   std::vector<Index> rows, cols;
 };
 
 // Partial rank-revealing LU with full pivoting: repeatedly take the largest residual entry as pivot and
 // eliminate it, until max_rank pivots or the largest residual is <= abs_tol. m is overwritten by the residual.
-LuPivots prrlu(MatrixXd& m, double abs_tol, int max_rank) {
+// Sticky pivots: a `preferred` row (column if !along_rows) — a former pivot — is taken instead while its
+// largest residual is >= sticky * the global largest, so pivot sets settle and cached fibres stay valid;
+// a pivot within a factor `sticky` of the maximum keeps the interpolation well conditioned.
+LuPivots prrlu(MatrixXd& m, double abs_tol, int max_rank, const std::vector<Index>& preferred, bool along_rows, double sticky) {
   LuPivots p;
   VectorXd col(m.rows());
   Eigen::RowVectorXd row(m.cols());
+  std::vector<char> done(preferred.size(), 0);
   for (int s = 0; s < max_rank; ++s) {
     Index i = 0, j = 0;
     const double v = m.cwiseAbs().maxCoeff(&i, &j);
     if (!(v > abs_tol)) break;
+    double best = -1.0;
+    std::size_t best_q = 0;
+    Index bi = 0, bj = 0;
+    for (std::size_t q = 0; q < preferred.size(); ++q) {
+      if (done[q]) continue;
+      Index other = 0;
+      const double w = along_rows ? m.row(preferred[q]).cwiseAbs().maxCoeff(&other) : m.col(preferred[q]).cwiseAbs().maxCoeff(&other);
+      if (w > best) {
+        best = w;
+        best_q = q;
+        bi = along_rows ? preferred[q] : other;
+        bj = along_rows ? other : preferred[q];
+      }
+    }
+    if (best >= sticky * v && best > abs_tol) {
+      done[best_q] = 1;
+      i = bi;
+      j = bj;
+    }
     p.rows.push_back(i);
     p.cols.push_back(j);
     col = m.col(j);
@@ -66,21 +94,32 @@ LuPivots prrlu(MatrixXd& m, double abs_tol, int max_rank) {
   return p;
 }
 
-// k distinct random elements of [0, n) that are not in `taken` (fewer if not enough remain).
-std::vector<Index> random_others(Index n, const std::vector<Index>& taken, int k, std::mt19937_64& rng) {
+// Extra (kick) indices among [0, n) \ taken, `count` of them if possible: first the `previous` candidates
+// (indices of the bond's former pivot set that still exist, in their old order) so that pivot sets reach a
+// fixed point and converged sweeps reuse their fibres, then random ones.
+std::vector<Index> kick_indices(Index n, const std::vector<Index>& taken, const std::vector<Index>& previous, int count, std::mt19937_64& rng) {
   std::vector<char> used(static_cast<std::size_t>(n), 0);
   for (Index t : taken) used[t] = 1;
+  std::vector<Index> out;
+  for (Index q : previous) {
+    if (static_cast<int>(out.size()) >= count) break;
+    if (q >= 0 && !used[q]) {
+      used[q] = 1;
+      out.push_back(q);
+    }
+  }
+  if (static_cast<int>(out.size()) >= count) return out;
   std::vector<Index> pool;
   pool.reserve(static_cast<std::size_t>(n));
   for (Index q = 0; q < n; ++q)
     if (!used[q]) pool.push_back(q);
-  const Index count = std::min<Index>(k, static_cast<Index>(pool.size()));
-  for (Index s = 0; s < count; ++s) {
+  const Index extra = std::min<Index>(count - static_cast<int>(out.size()), static_cast<Index>(pool.size()));
+  for (Index s = 0; s < extra; ++s) {
     std::uniform_int_distribution<Index> pick(s, static_cast<Index>(pool.size()) - 1);
     std::swap(pool[s], pool[pick(rng)]);
+    out.push_back(pool[s]);
   }
-  pool.resize(static_cast<std::size_t>(count));
-  return pool;
+  return out;
 }
 
 void check_options(const CrossOptions& o) {
@@ -94,6 +133,7 @@ void check_options(const CrossOptions& o) {
   if (o.converged_sweeps < 1) bad("converged_sweeps", std::to_string(o.converged_sweeps), ">= 1");
   if (o.test_points < 1) bad("test_points", std::to_string(o.test_points), ">= 1");
   if (o.kick_rank < 1) bad("kick_rank", std::to_string(o.kick_rank), ">= 1");
+  if (!(o.kick_growth >= 0 && o.kick_growth <= 4)) bad("kick_growth", std::to_string(o.kick_growth), "in [0, 4]");
   if (o.initial_rank < 1) bad("initial_rank", std::to_string(o.initial_rank), ">= 1");
   if (o.min_parallel_batch < 1) bad("min_parallel_batch", std::to_string(o.min_parallel_batch), ">= 1");
 }
@@ -119,6 +159,12 @@ class Cross {
   void start_pivots(const CrossPivots* warm_start);
   double test_error(const TensorTrain& tt) const;
   double pivot_abs_tol() const { return opt_.pivot_tol * opt_.eps * fmax_; }
+  // A bond whose fibre needed all its `available` columns (rows) may have a larger rank: grow it
+  // geometrically, so reaching rank R takes O(log R) sweeps instead of R / kick_rank.
+  int kick_count(Index rank, Index available) const {
+    if (rank < available || rank >= opt_.rmax) return opt_.kick_rank;
+    return std::max(opt_.kick_rank, static_cast<int>(std::ceil(opt_.kick_growth * static_cast<double>(rank))));
+  }
 
   std::vector<int> n_;
   int d_;
@@ -138,6 +184,9 @@ class Cross {
   VectorXd test_val_;
   double fmax_ = 0.0;
   long evaluations_ = 0;
+  // While the held-out error is >= eps the kick indices are drawn afresh (exploration: a fixed point of
+  // the pivot sets can stall above eps); once below eps they are kept, so confirming sweeps reuse fibres.
+  bool explore_ = true;
 };
 
 void Cross::evaluate(const IndexBatch& points, Eigen::Ref<VectorXd> out) {
@@ -225,8 +274,18 @@ void Cross::update_fiber(int k) {
 void Cross::select_left(int k) {
   const MatrixXd& F = fiber_[k].values;
   const Index rl = left_[k].rows(), n = n_[k], rr = right_[k].rows();
+  // Former rows of left_[k+1] as rows of this fibre (prefix in left_[k], then the index of dimension k).
+  std::vector<Index> previous, former_pivots;
+  if (left_[k + 1].cols() == k + 1) {
+    const std::vector<int> pos = match_rows(left_[k + 1].leftCols(k), left_[k]);
+    for (Index s = 0; s < left_[k + 1].rows(); ++s)
+      if (pos[s] >= 0) {
+        previous.push_back(pos[s] + rl * left_[k + 1](s, k));
+        if (s < left_piv_[k + 1]) former_pivots.push_back(previous.back());
+      }
+  }
   MatrixXd residual = F;
-  LuPivots p = prrlu(residual, pivot_abs_tol(), static_cast<int>(std::min<Index>(opt_.rmax, std::min(rl * n, rr))));
+  LuPivots p = prrlu(residual, pivot_abs_tol(), static_cast<int>(std::min<Index>(opt_.rmax, std::min(rl * n, rr))), former_pivots, true, kSticky);
   const bool zero = p.rows.empty();
   if (zero) p = LuPivots{{0}, {0}};  // all-zero fibre: rank-1 zero core, keep one pivot as a placeholder
   const Index r = static_cast<Index>(p.rows.size());
@@ -245,8 +304,9 @@ void Cross::select_left(int k) {
     cores_[k] = pivot.transpose().partialPivLu().solve(sub.transpose()).transpose();
   }
 
+  if (explore_) previous.clear();
   std::vector<Index> rows = p.rows;
-  for (Index q : random_others(rl * n, p.rows, opt_.kick_rank, rng_)) rows.push_back(q);
+  for (Index q : kick_indices(rl * n, p.rows, previous, kick_count(r, rr), rng_)) rows.push_back(q);
   IndexBatch next(static_cast<Index>(rows.size()), k + 1);
   for (Index s = 0; s < next.rows(); ++s) {
     next.row(s).head(k) = left_[k].row(rows[s] % rl);
@@ -264,8 +324,18 @@ void Cross::select_right(int k) {
   MatrixXd m(rl, n * rr);
   for (Index i = 0; i < n; ++i)
     for (Index b = 0; b < rr; ++b) m.col(i * rr + b) = F.col(b).segment(rl * i, rl);
+  // Former columns of right_[k-1] as columns of this fibre (index of dimension k, then suffix in right_[k]).
+  std::vector<Index> previous, former_pivots;
+  if (right_[k - 1].cols() == d_ - k) {
+    const std::vector<int> pos = match_rows(right_[k - 1].rightCols(d_ - 1 - k), right_[k]);
+    for (Index s = 0; s < right_[k - 1].rows(); ++s)
+      if (pos[s] >= 0) {
+        previous.push_back(right_[k - 1](s, 0) * rr + pos[s]);
+        if (s < right_piv_[k - 1]) former_pivots.push_back(previous.back());
+      }
+  }
   MatrixXd residual = m;
-  LuPivots p = prrlu(residual, pivot_abs_tol(), static_cast<int>(std::min<Index>(opt_.rmax, std::min(rl, n * rr))));
+  LuPivots p = prrlu(residual, pivot_abs_tol(), static_cast<int>(std::min<Index>(opt_.rmax, std::min(rl, n * rr))), former_pivots, false, kSticky);
   const bool zero = p.rows.empty();
   if (zero) p = LuPivots{{0}, {0}};
   const Index r = static_cast<Index>(p.rows.size());
@@ -285,8 +355,9 @@ void Cross::select_right(int k) {
   }
   cores_[k] = std::move(core);
 
+  if (explore_) previous.clear();
   std::vector<Index> cols = p.cols;
-  for (Index q : random_others(n * rr, p.cols, opt_.kick_rank, rng_)) cols.push_back(q);
+  for (Index q : kick_indices(n * rr, p.cols, previous, kick_count(r, rl), rng_)) cols.push_back(q);
   IndexBatch next(static_cast<Index>(cols.size()), d_ - k);
   for (Index s = 0; s < next.rows(); ++s) {
     next(s, 0) = static_cast<int>(cols[s] / rr);
@@ -386,7 +457,7 @@ CrossResult Cross::run(const CrossPivots* warm_start) {
   fiber_.assign(d_, Fiber());
   cores_.assign(d_, MatrixXd());
 
-  std::vector<int> previous_ranks;
+  std::vector<int> previous_ranks[2];  // ranks after the last and the second-to-last sweep
   int streak = 0;
   CrossStats& stats = result.stats;
   for (int sweep = 0; sweep < opt_.max_sweeps; ++sweep) {
@@ -411,8 +482,13 @@ CrossResult Cross::run(const CrossPivots* warm_start) {
     TensorTrain tt(cores_, n_);
     const std::vector<int> ranks = tt.ranks();
     const double err = test_error(tt);
-    streak = err < opt_.eps ? (ranks == previous_ranks ? streak + 1 : 1) : 0;
-    previous_ranks = ranks;
+    // Unchanged: equal to the previous sweep's ranks or to those of the previous sweep in the same
+    // direction (the two directions may reveal a bond's rank differently, then ranks alternate forever).
+    const bool unchanged = ranks == previous_ranks[0] || ranks == previous_ranks[1];
+    streak = err < opt_.eps ? (unchanged ? streak + 1 : 1) : 0;
+    previous_ranks[1] = std::move(previous_ranks[0]);
+    previous_ranks[0] = ranks;
+    explore_ = !(err < opt_.eps);
     result.tt = std::move(tt);
     stats = CrossStats{evaluations_, sweep + 1, ranks, err, streak >= opt_.converged_sweeps, elapsed()};
     if (opt_.on_sweep) opt_.on_sweep(stats);

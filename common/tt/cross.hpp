@@ -64,8 +64,11 @@ struct CrossOptions {
   int converged_sweeps = 2;
   /// Number of held-out random grid points for the error estimate (evaluated once, counted); >= 1.
   int test_points = 1000;
-  /// Extra random pivots per bond and sweep beyond the revealed rank (rank growth and margin); >= 1.
+  /// Extra pivots per bond and sweep beyond the revealed rank (rank growth and margin); >= 1.
   int kick_rank = 2;
+  /// When a bond's fibre needs all its indices (rank possibly larger), add max(kick_rank, kick_growth * rank)
+  /// extra pivots instead, so high ranks are reached in O(log rank) sweeps; in [0, 4], 0 = fixed kick.
+  double kick_growth = 0.25;
   /// Number of starting right pivots per bond, taken from the held-out points with the largest |f|; >= 1.
   int initial_rank = 1;
   /// Seed of every random choice (held-out points, kick pivots): the same seed gives a bit-identical TT.
