@@ -1,0 +1,34 @@
+# The daemon: lsp_rpc (generic JSON-RPC over a Unix socket: framing, dispatch, errors, server, client),
+# lsp_planner_service (the planner's state and methods), lsp-plannerd and lsp-plan.
+add_library(lsp_rpc
+  dispatcher.cpp
+  line_framer.cpp
+  request_stats.cpp
+  rpc_client.cpp
+  rpc_error.cpp
+  rpc_server.cpp
+  signal_pipe.cpp
+  unix_socket.cpp
+  worker_pool.cpp)
+target_include_directories(lsp_rpc PUBLIC ${PROJECT_SOURCE_DIR})
+find_package(Threads REQUIRED)
+target_link_libraries(lsp_rpc PUBLIC nlohmann_json::nlohmann_json spdlog::spdlog Threads::Threads)
+
+# Skills and domains come from lsp_store and lsp_pddl when those are built; without them the daemon
+# still serves, and refuses model or domain files it cannot validate.
+add_library(lsp_planner_service planner_state.cpp planner_methods.cpp plan_client.cpp)
+target_link_libraries(lsp_planner_service PUBLIC lsp_rpc)
+if(TARGET lsp_store)
+  target_link_libraries(lsp_planner_service PUBLIC lsp_store)
+  target_compile_definitions(lsp_planner_service PUBLIC LSP_HAVE_STORE=1)
+endif()
+if(TARGET lsp_pddl)
+  target_link_libraries(lsp_planner_service PUBLIC lsp_pddl)
+  target_compile_definitions(lsp_planner_service PUBLIC LSP_HAVE_PDDL=1)
+endif()
+
+add_executable(lsp-plannerd lsp_plannerd_main.cpp)
+target_link_libraries(lsp-plannerd PRIVATE lsp_planner_service CLI11::CLI11)
+
+add_executable(lsp-plan lsp_plan_main.cpp)
+target_link_libraries(lsp-plan PRIVATE lsp_planner_service CLI11::CLI11)

@@ -1,0 +1,170 @@
+#include "planner/daemon/dispatcher.hpp"
+
+#include <stdexcept>
+
+#include <spdlog/spdlog.h>
+
+#include "planner/daemon/params.hpp"
+#include "planner/daemon/rpc_error.hpp"
+
+namespace lsp::planner {
+
+namespace {
+
+double ms_since(SteadyClock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(SteadyClock::now() - t0).count();
+}
+
+// Client-supplied text quoted back in a message is cut so that a huge name cannot bloat the reply.
+std::string quoted(const std::string& s) {
+  constexpr std::size_t max_quote = 64;
+  return "'" + (s.size() <= max_quote ? s : s.substr(0, max_quote) + "...") + "'";
+}
+
+}  // namespace
+
+double RequestContext::remaining_ms() const {
+  if (deadline == SteadyClock::time_point::max()) return std::numeric_limits<double>::infinity();
+  return std::chrono::duration<double, std::milli>(deadline - SteadyClock::now()).count();
+}
+
+void RequestContext::check() const {
+  if (cancel_requested()) throw RpcError(rpc_code::cancelled, "request cancelled");
+  if (expired()) {
+    const double late_ms = -remaining_ms();
+    throw RpcError(rpc_code::deadline_exceeded,
+                   "deadline exceeded (" + std::to_string(static_cast<long long>(late_ms)) + " ms late)");
+  }
+}
+
+Dispatcher::Dispatcher(DispatcherConfig config) : config_(config), stats_(config.stats_window) {
+  if (config.default_deadline_ms < 1 || config.default_deadline_ms > max_deadline_ms)
+    throw std::invalid_argument("default_deadline_ms = " + std::to_string(config.default_deadline_ms) +
+                                " is outside [1, " + std::to_string(max_deadline_ms) + "]");
+}
+
+void Dispatcher::add(const std::string& method, Handler handler) {
+  if (frozen_) throw std::logic_error("Dispatcher::add('" + method + "'): the table is frozen once serving starts");
+  if (method.empty()) throw std::invalid_argument("Dispatcher::add: method name must not be empty");
+  if (!handler) throw std::invalid_argument("Dispatcher::add('" + method + "'): empty handler");
+  if (!handlers_.emplace(method, std::move(handler)).second)
+    throw std::invalid_argument("Dispatcher::add: method '" + method + "' is already registered");
+}
+
+std::vector<std::string> Dispatcher::methods() const {
+  std::vector<std::string> names;
+  for (const auto& [name, handler] : handlers_) names.push_back(name);
+  return names;
+}
+
+nlohmann::json Dispatcher::error_response(const nlohmann::json& id, int code, const std::string& message) const {
+  return {{"jsonrpc", "2.0"}, {"id", id}, {"error", to_json(RpcErrorInfo{code, message, nullptr})}};
+}
+
+std::string Dispatcher::oversize_response(std::size_t limit) const {
+  stats_.record("", true, 0.0);
+  return error_response(nullptr, rpc_code::invalid_request,
+                        "message exceeds the limit of " + std::to_string(limit) +
+                            " bytes; it was discarded up to its newline")
+      .dump();
+}
+
+std::optional<std::string> Dispatcher::handle_line(std::string_view line, SteadyClock::time_point received,
+                                                   const std::atomic<bool>* cancelled) const {
+  nlohmann::json doc = nlohmann::json::parse(line.begin(), line.end(), nullptr, /*allow_exceptions=*/false);
+  if (doc.is_discarded()) {
+    stats_.record("", true, ms_since(received));
+    spdlog::debug("parse error on a {}-byte line", line.size());
+    return error_response(nullptr, rpc_code::parse_error, "parse error: the line is not valid JSON").dump();
+  }
+  if (!doc.is_array()) {
+    auto response = handle_request(doc, received, cancelled);
+    if (!response) return std::nullopt;
+    return response->dump();
+  }
+  if (doc.empty()) {
+    stats_.record("", true, ms_since(received));
+    return error_response(nullptr, rpc_code::invalid_request, "invalid request: empty batch").dump();
+  }
+  nlohmann::json responses = nlohmann::json::array();
+  for (const auto& request : doc) {
+    auto response = handle_request(request, received, cancelled);
+    if (response) responses.push_back(std::move(*response));
+  }
+  if (responses.empty()) return std::nullopt;
+  return responses.dump();
+}
+
+std::optional<nlohmann::json> Dispatcher::handle_request(const nlohmann::json& request,
+                                                         SteadyClock::time_point received,
+                                                         const std::atomic<bool>* cancelled) const {
+  nlohmann::json id = nullptr;
+  bool has_id = false;
+  std::string method;  // set once it names a registered method, for the statistics
+  try {
+    if (!request.is_object())
+      throw RpcError(rpc_code::invalid_request,
+                     std::string("invalid request: a request must be a JSON object, got ") + request.type_name());
+    if (const auto it = request.find("id"); it != request.end()) {
+      if (!(it->is_string() || it->is_number() || it->is_null()))
+        throw RpcError(rpc_code::invalid_request,
+                       std::string("invalid request: id must be a string, a number or null, got ") + it->type_name());
+      id = *it;
+      has_id = true;
+    }
+    const auto version = request.find("jsonrpc");
+    if (version == request.end() || !version->is_string() || *version != "2.0")
+      throw RpcError(rpc_code::invalid_request,
+                     "invalid request: jsonrpc must be \"2.0\", got " +
+                         (version == request.end() ? std::string("nothing") : version->dump()));
+    const auto name = request.find("method");
+    if (name == request.end()) throw RpcError(rpc_code::invalid_request, "invalid request: method is missing");
+    if (!name->is_string())
+      throw RpcError(rpc_code::invalid_request,
+                     std::string("invalid request: method must be a string, got ") + name->type_name());
+    static const nlohmann::json no_params = nlohmann::json::object();
+    const nlohmann::json* params = &no_params;
+    if (const auto it = request.find("params"); it != request.end()) {
+      if (!it->is_object() && !it->is_array())
+        throw RpcError(rpc_code::invalid_request,
+                       std::string("invalid request: params must be an object or an array, got ") + it->type_name());
+      params = &*it;
+    }
+    const auto& method_name = name->get_ref<const std::string&>();
+    const auto handler = handlers_.find(method_name);
+    if (handler == handlers_.end())
+      throw RpcError(rpc_code::method_not_found, "method not found: " + quoted(method_name),
+                     nlohmann::json{{"method", method_name.substr(0, 64)}});
+    method = method_name;
+    if (params->is_array())
+      throw InvalidParams("params", "by-position (array) parameters are not supported; pass an object");
+
+    RequestContext ctx;
+    ctx.received = received;
+    ctx.cancelled = cancelled;
+    const int deadline_ms = check_range("deadline_ms",
+                                        optional_param<int>(*params, "deadline_ms", config_.default_deadline_ms), 1,
+                                        max_deadline_ms);
+    ctx.deadline = received + std::chrono::milliseconds(deadline_ms);
+    ctx.check();  // it may have waited in the queue past its deadline, or its client may be gone
+
+    nlohmann::json result = handler->second(*params, ctx);
+    stats_.record(method, false, ms_since(received));
+    if (!has_id) return std::nullopt;
+    return nlohmann::json{{"jsonrpc", "2.0"}, {"id", id}, {"result", std::move(result)}};
+  } catch (...) {
+    const RpcErrorInfo info = error_from_exception(std::current_exception());
+    stats_.record(method, true, ms_since(received));
+    if (info.code == rpc_code::internal_error) {
+      spdlog::error("{}: {}", method.empty() ? std::string("request") : method, info.message);
+    } else {
+      spdlog::debug("{}: error {}: {}", method.empty() ? std::string("request") : method, info.code, info.message);
+    }
+    // Notifications never get a reply, but a malformed request does (with id null if it had none):
+    // the sender could not have meant it as a notification.
+    if (!has_id && info.code != rpc_code::invalid_request) return std::nullopt;
+    return nlohmann::json{{"jsonrpc", "2.0"}, {"id", id}, {"error", to_json(info)}};
+  }
+}
+
+}  // namespace lsp::planner

@@ -1,0 +1,87 @@
+#pragma once
+// The dispatch table: JSON-RPC method name -> thin handler. It parses and validates a framed line,
+// calls the handler, builds the response (handlers only return a result or throw) and keeps the
+// request statistics. Batches (JSON arrays of requests) are accepted and answered with an array of
+// the non-notification responses, in order.
+
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "planner/daemon/request_stats.hpp"
+
+namespace lsp::planner {
+
+using SteadyClock = std::chrono::steady_clock;
+
+/// What a handler knows about its request besides the params: when it must be done and whether it
+/// has been abandoned. Long handlers call check() between steps.
+struct RequestContext {
+  SteadyClock::time_point received{};  ///< when the request's line was complete
+  SteadyClock::time_point deadline = SteadyClock::time_point::max();
+  const std::atomic<bool>* cancelled = nullptr;  ///< set when the client went away or the daemon is forced down
+
+  bool expired() const { return SteadyClock::now() >= deadline; }
+  bool cancel_requested() const { return cancelled != nullptr && cancelled->load(std::memory_order_relaxed); }
+  bool should_stop() const { return cancel_requested() || expired(); }
+  /// Milliseconds left before the deadline (negative once passed).
+  double remaining_ms() const;
+  /// Throws RpcError(cancelled) or RpcError(deadline_exceeded) if the request should stop now.
+  void check() const;
+};
+
+/// A method: reads params (always a JSON object; absent params arrive as {}), returns the result.
+/// Called concurrently from the worker threads: it must be thread-safe.
+using Handler = std::function<nlohmann::json(const nlohmann::json& params, const RequestContext& ctx)>;
+
+struct DispatcherConfig {
+  /// Deadline of a request that does not set params.deadline_ms, in ms from receipt; [1, 3600000].
+  int default_deadline_ms = 10000;
+  /// Number of most recent requests the latency percentiles cover; >= 1.
+  std::size_t stats_window = 1024;
+};
+
+class Dispatcher {
+ public:
+  /// Largest deadline_ms a request may ask for (one hour).
+  static constexpr int max_deadline_ms = 3600000;
+
+  explicit Dispatcher(DispatcherConfig config = {});
+
+  /// Registers `method`; throws std::invalid_argument if the name is empty or already taken, or
+  /// std::logic_error once the table is frozen.
+  void add(const std::string& method, Handler handler);
+  bool contains(const std::string& method) const { return handlers_.count(method) != 0; }
+  std::vector<std::string> methods() const;
+  /// After this the table is read-only, so workers read it without locks. The server calls it.
+  void freeze() { frozen_ = true; }
+
+  /// Handles one line: a request, a notification or a batch. Returns the response text (no newline),
+  /// or nullopt when nothing is to be sent (notifications, batches of notifications).
+  std::optional<std::string> handle_line(std::string_view line, SteadyClock::time_point received,
+                                         const std::atomic<bool>* cancelled) const;
+  /// The response to a line longer than `limit` bytes (invalid_request, id null); counted as an error.
+  std::string oversize_response(std::size_t limit) const;
+
+  const RequestStats& stats() const { return stats_; }
+  const DispatcherConfig& config() const { return config_; }
+
+ private:
+  std::optional<nlohmann::json> handle_request(const nlohmann::json& request, SteadyClock::time_point received,
+                                               const std::atomic<bool>* cancelled) const;
+  nlohmann::json error_response(const nlohmann::json& id, int code, const std::string& message) const;
+
+  DispatcherConfig config_;
+  std::map<std::string, Handler> handlers_;
+  bool frozen_ = false;
+  mutable RequestStats stats_;
+};
+
+}  // namespace lsp::planner

@@ -1,0 +1,60 @@
+#pragma once
+// The lsp-plan subcommands: each sends one request to lsp-plannerd and prints the reply for people
+// or, with --json, exactly as the daemon sent its result; each returns the process exit code.
+
+#include <iosfwd>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace lsp::planner {
+
+/// lsp-plan's exit codes.
+namespace exit_code {
+inline constexpr int ok = 0;
+inline constexpr int server_error = 1;    ///< the daemon answered with a JSON-RPC error
+inline constexpr int usage = 2;           ///< bad flags or bad input on stdin
+inline constexpr int cannot_connect = 3;  ///< no daemon at the socket path
+inline constexpr int no_reply = 4;        ///< connected, but the reply did not come in time or the link broke
+}  // namespace exit_code
+
+struct ClientOptions {
+  /// The daemon's socket path; required.
+  std::string socket_path;
+  /// Limit on waiting for the reply, in ms; [1, 3600000].
+  int timeout_ms = 30000;
+  /// Print the daemon's result JSON unchanged instead of the human table.
+  bool json = false;
+};
+
+/// A failure to report on stderr with this exit code.
+class ClientFailure : public std::runtime_error {
+ public:
+  ClientFailure(int code, const std::string& message) : std::runtime_error(message), code_(code) {}
+  int code() const { return code_; }
+
+ private:
+  int code_;
+};
+
+/// Calls `method` on the daemon and returns the result; throws ClientFailure (server_error with the
+/// daemon's code and message, cannot_connect, or no_reply).
+nlohmann::json call_daemon(const ClientOptions& options, const std::string& method,
+                           const nlohmann::json& params = nlohmann::json::object());
+
+/// Rows printed under a header with every column padded to its widest cell (two spaces between).
+void print_table(std::ostream& out, const std::vector<std::string>& header,
+                 const std::vector<std::vector<std::string>>& rows);
+
+int run_status(const ClientOptions& options, std::ostream& out, std::ostream& err);
+int run_skills(const ClientOptions& options, std::ostream& out, std::ostream& err);
+int run_domains(const ClientOptions& options, std::ostream& out, std::ostream& err);
+/// method empty: `in` holds a whole request (or batch), sent unchanged; else `in` holds the params
+/// (empty input means none) of a request to `method`. Prints the whole response, pretty; exit 1 if it
+/// (or any batch element) is an error. A notification is sent without waiting for a reply.
+int run_raw(const ClientOptions& options, const std::string& method, std::istream& in, std::ostream& out,
+            std::ostream& err);
+
+}  // namespace lsp::planner

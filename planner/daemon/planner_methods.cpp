@@ -1,0 +1,48 @@
+#include "planner/daemon/planner_methods.hpp"
+
+#include "planner/daemon/params.hpp"
+#include "planner/daemon/rpc_error.hpp"
+
+namespace lsp::planner {
+
+namespace {
+
+std::shared_ptr<const PlannerState> current(const Snapshot<PlannerState>& state) {
+  auto s = state.get();
+  if (!s) throw RpcError(rpc_code::not_ready, "no state loaded yet");
+  return s;
+}
+
+// The reply for a list of loaded things, optionally filtered to one `name`.
+template <class Items>
+nlohmann::json listing(const PlannerState& s, const Items& items, const nlohmann::json& params, const char* key,
+                       const char* what) {
+  const std::string name = optional_param<std::string>(params, "name", "");
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& item : items)
+    if (name.empty() || item.name == name) out.push_back(item.summary);
+  if (!name.empty() && out.empty()) {
+    std::string loaded;
+    for (const auto& item : items) loaded += (loaded.empty() ? "" : ", ") + item.name;
+    throw InvalidParams("name", std::string("no ") + what + " '" + name + "' is loaded; loaded: " +
+                                    (loaded.empty() ? std::string("none") : loaded));
+  }
+  return {{"generation", s.generation}, {key, std::move(out)}, {"skipped", s.skipped}};
+}
+
+}  // namespace
+
+void add_planner_methods(Dispatcher& dispatcher, const Snapshot<PlannerState>& state) {
+  dispatcher.add("skills", [&state](const nlohmann::json& params, const RequestContext&) {
+    const auto s = current(state);
+    return listing(*s, s->skills, params, "skills", "skill");
+  });
+  dispatcher.add("domains", [&state](const nlohmann::json& params, const RequestContext&) {
+    const auto s = current(state);
+    return listing(*s, s->domains, params, "domains", "domain");
+  });
+  // plan / verify: register here, reading `current(state)` once per request so that a reload during
+  // the request does not change the models under it.
+}
+
+}  // namespace lsp::planner

@@ -1,0 +1,181 @@
+#include "planner/daemon/planner_state.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+#include <system_error>
+
+#include <spdlog/spdlog.h>
+
+namespace lsp::planner {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+void require_directory(const fs::path& dir, const char* flag) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec))
+    throw std::invalid_argument(std::string(flag) + " '" + dir.string() + "' is not an existing directory");
+}
+
+// Regular files `*.h5` directly in dir, sorted (for the build without lsp_store, which cannot open them).
+[[maybe_unused]] std::vector<fs::path> h5_files(const fs::path& dir) {
+  std::vector<fs::path> files;
+  for (const auto& entry : fs::directory_iterator(dir))
+    if (entry.is_regular_file() && entry.path().extension() == ".h5") files.push_back(entry.path());
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+// Sub-directories holding a domain.pddl, sorted.
+std::vector<fs::path> domain_dirs(const fs::path& dir) {
+  std::vector<fs::path> dirs;
+  for (const auto& entry : fs::directory_iterator(dir))
+    if (entry.is_directory() && fs::is_regular_file(entry.path() / "domain.pddl")) dirs.push_back(entry.path());
+  std::sort(dirs.begin(), dirs.end());
+  return dirs;
+}
+
+#if LSP_HAVE_STORE
+nlohmann::json grid_json(const lsp::tt::Grid& grid) {
+  nlohmann::json axes = nlohmann::json::array();
+  for (const auto& a : grid.axes()) {
+    nlohmann::json j{{"name", a.name()}, {"kind", a.is_categorical() ? "categorical" : "continuous"}, {"nodes", a.size()}};
+    if (a.is_categorical()) {
+      j["values"] = a.nodes();
+    } else {
+      j["lo"] = a.lo();
+      j["hi"] = a.hi();
+    }
+    axes.push_back(std::move(j));
+  }
+  return axes;
+}
+
+nlohmann::json skill_summary(const lsp::store::Model& model, const fs::path& file) {
+  nlohmann::json tensors = nlohmann::json::object();
+  for (const auto& [name, named] : model.tensors)
+    tensors[name] = {{"dims", named.tt.dims()},
+                     {"ranks", named.tt.ranks()},
+                     {"max_rank", named.tt.max_rank()},
+                     {"parameters", named.tt.parameters()},
+                     {"axes", grid_json(named.grid)}};
+  return {{"name", model.skill}, {"file", file.string()}, {"metadata", model.metadata}, {"tensors", tensors}};
+}
+#endif
+
+#if LSP_HAVE_PDDL
+nlohmann::json domain_summary(const std::string& name, const pddl::Domain& d, const pddl::Task* task) {
+  const auto type_name = [&](int t) { return t >= 0 && t < static_cast<int>(d.types.size()) ? d.types[t].name : "?"; };
+  const auto typed = [&](const std::vector<pddl::TypedName>& names) {
+    nlohmann::json out = nlohmann::json::array();
+    for (const auto& n : names) out.push_back(n.name + " - " + type_name(n.type));
+    return out;
+  };
+  nlohmann::json types = nlohmann::json::array();
+  for (const auto& t : d.types)
+    types.push_back({{"name", t.name}, {"parent", t.parent >= 0 ? nlohmann::json(type_name(t.parent)) : nullptr}});
+  nlohmann::json predicates = nlohmann::json::array();
+  for (const auto& p : d.predicates) predicates.push_back({{"name", p.name}, {"parameters", typed(p.parameters)}});
+  nlohmann::json actions = nlohmann::json::array();
+  for (const auto& a : d.actions) actions.push_back({{"name", a.name}, {"parameters", typed(a.parameters)}});
+  nlohmann::json j{{"name", name},
+                   {"pddl_name", d.name},
+                   {"requirements", d.requirements},
+                   {"types", types},
+                   {"constants", typed(d.constants)},
+                   {"predicates", predicates},
+                   {"actions", actions},
+                   {"has_problem", task != nullptr}};
+  if (task != nullptr) {
+    nlohmann::json operators = nlohmann::json::array();
+    for (const auto& op : task->operators) operators.push_back(op.name);
+    j["operators"] = operators;
+    j["objects"] = typed(task->problem.objects);
+    j["init"] = task->describe(task->init);
+    j["has_goal"] = task->goal.has_value();
+  }
+  return j;
+}
+#endif
+
+}  // namespace
+
+const LoadedSkill* PlannerState::find_skill(const std::string& name) const {
+  for (const auto& s : skills)
+    if (s.name == name) return &s;
+  return nullptr;
+}
+
+const LoadedDomain* PlannerState::find_domain(const std::string& name) const {
+  for (const auto& d : domains)
+    if (d.name == name) return &d;
+  return nullptr;
+}
+
+std::shared_ptr<const PlannerState> load_planner_state(const PlannerStateOptions& options, std::uint64_t generation) {
+  require_directory(options.store_dir, "--store");
+  require_directory(options.domains_dir, "--domains");
+  auto state = std::make_shared<PlannerState>();
+  state->options = options;
+  state->generation = generation;
+  std::vector<std::string> failures;
+
+#if LSP_HAVE_STORE
+  for (const auto& skill : lsp::store::list_models(options.store_dir)) {
+    const fs::path file = lsp::store::model_path(options.store_dir, skill);
+    try {
+      LoadedSkill loaded{skill, file, lsp::store::load_skill(options.store_dir, skill), {}};
+      loaded.summary = skill_summary(loaded.model, file);
+      state->skills.push_back(std::move(loaded));
+    } catch (const std::exception& e) {
+      failures.push_back(e.what());  // StoreError messages already name the file
+    }
+  }
+#else
+  for (const auto& file : h5_files(options.store_dir))
+    failures.push_back(file.string() + ": lsp-plannerd was built without lsp_store and cannot validate it");
+#endif
+
+  for (const auto& dir : domain_dirs(options.domains_dir)) {
+    const std::string name = dir.filename().string();
+#if LSP_HAVE_PDDL
+    try {
+      LoadedDomain loaded{name, dir, pddl::load_domain(dir / "domain.pddl"), nullptr, {}};
+      if (fs::is_regular_file(dir / "problem.pddl"))
+        loaded.task = std::make_shared<const pddl::Task>(pddl::load_task(dir));
+      loaded.summary = domain_summary(name, loaded.domain, loaded.task.get());
+      loaded.summary["dir"] = dir.string();
+      state->domains.push_back(std::move(loaded));
+    } catch (const std::exception& e) {
+      failures.push_back(std::string("domain '") + name + "': " + e.what());  // ParseError names file and line
+    }
+#else
+    failures.push_back((dir / "domain.pddl").string() + ": lsp-plannerd was built without lsp_pddl and cannot parse it");
+#endif
+  }
+
+  if (!failures.empty()) {
+    if (!options.allow_partial) {
+      std::string message = std::to_string(failures.size()) + " file(s) failed to load (use --allow-partial to skip them):";
+      for (const auto& f : failures) message += "\n  " + f;
+      throw std::runtime_error(message);
+    }
+    for (const auto& f : failures) spdlog::warn("skipped: {}", f);
+    state->skipped = std::move(failures);
+  }
+  state->loaded_at = std::chrono::system_clock::now();
+  spdlog::info("loaded {} skill(s) from '{}' and {} domain(s) from '{}' (generation {})", state->skills.size(),
+               options.store_dir.string(), state->domains.size(), options.domains_dir.string(), generation);
+  return state;
+}
+
+nlohmann::json load_summary(const PlannerState& state) {
+  nlohmann::json skills = nlohmann::json::array();
+  for (const auto& s : state.skills) skills.push_back(s.name);
+  nlohmann::json domains = nlohmann::json::array();
+  for (const auto& d : state.domains) domains.push_back(d.name);
+  return {{"generation", state.generation}, {"skills", skills}, {"domains", domains}, {"skipped", state.skipped}};
+}
+
+}  // namespace lsp::planner

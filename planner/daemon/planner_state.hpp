@@ -1,0 +1,80 @@
+#pragma once
+// What lsp-plannerd serves: the skill models of the store and the PDDL domains, loaded and validated
+// together into one immutable snapshot that `reload` replaces whole. Built with whichever of lsp_store
+// (LSP_HAVE_STORE) and lsp_pddl (LSP_HAVE_PDDL) exist; without one, files it would load are refused.
+
+#include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#if LSP_HAVE_STORE
+#include "common/store/model_store.hpp"
+#endif
+#if LSP_HAVE_PDDL
+#include "planner/pddl/domain.hpp"
+#include "planner/pddl/task.hpp"
+#endif
+
+namespace lsp::planner {
+
+struct PlannerStateOptions {
+  /// Directory of `<skill>.h5` model files; must exist, may be empty.
+  std::filesystem::path store_dir;
+  /// Directory of domains, one sub-directory each with `domain.pddl` and optionally `problem.pddl`;
+  /// must exist, may be empty.
+  std::filesystem::path domains_dir;
+  /// true: a file that fails to load is skipped and reported; false: it fails the whole load.
+  bool allow_partial = false;
+};
+
+struct LoadedSkill {
+  std::string name;
+  std::filesystem::path file;
+#if LSP_HAVE_STORE
+  lsp::store::Model model;
+#endif
+  /// What `skills` reports: name, file, metadata (configs, metrics, spaces) and tensor shapes.
+  nlohmann::json summary;
+};
+
+struct LoadedDomain {
+  std::string name;
+  std::filesystem::path dir;
+#if LSP_HAVE_PDDL
+  lsp::planner::pddl::Domain domain;
+  /// Grounded domain + problem, when the domain has a problem.pddl.
+  std::shared_ptr<const lsp::planner::pddl::Task> task;
+#endif
+  /// What `domains` reports: requirements, types, predicates, actions, ground operators, init.
+  nlohmann::json summary;
+};
+
+struct PlannerState {
+  PlannerStateOptions options;
+  std::vector<LoadedSkill> skills;    ///< sorted by name
+  std::vector<LoadedDomain> domains;  ///< sorted by name
+  /// "file: reason" for each file skipped under allow_partial.
+  std::vector<std::string> skipped;
+  std::chrono::system_clock::time_point loaded_at{};
+  /// 1 for the state loaded at start, +1 per successful reload.
+  std::uint64_t generation = 0;
+
+  /// nullptr if absent.
+  const LoadedSkill* find_skill(const std::string& name) const;
+  const LoadedDomain* find_domain(const std::string& name) const;
+};
+
+/// Loads and validates every model and domain. Throws std::invalid_argument if a directory does not
+/// exist, and std::runtime_error listing every file that failed (naming it and why) unless
+/// options.allow_partial.
+std::shared_ptr<const PlannerState> load_planner_state(const PlannerStateOptions& options, std::uint64_t generation);
+
+/// {"generation", "skills": count, "domains": count, "skipped": [...]}: the reply to `reload`.
+nlohmann::json load_summary(const PlannerState& state);
+
+}  // namespace lsp::planner

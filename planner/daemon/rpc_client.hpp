@@ -1,0 +1,45 @@
+#pragma once
+// A blocking JSON-RPC client for one Unix-socket connection to lsp-plannerd, with a timeout on every
+// wait. Used by lsp-plan and the tests.
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "planner/daemon/unique_fd.hpp"
+#include "planner/daemon/unix_socket.hpp"
+
+namespace lsp::planner {
+
+/// The connection broke, the daemon closed it, or no reply came in time.
+class TransportError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class RpcClient {
+ public:
+  /// Connects to `socket_path` (throws ConnectError). timeout_ms: limit on each send and each reply
+  /// wait, in ms, >= 1.
+  RpcClient(const std::string& socket_path, int timeout_ms);
+
+  /// Writes `line` and a newline (throws TransportError).
+  void send_line(const std::string& line);
+  /// Next line from the daemon without its newline; throws TransportError on timeout or end of stream.
+  std::string read_line();
+  /// Sends a request with a fresh integer id and returns the whole response object (result or error)
+  /// whose id matches; throws TransportError if none arrives or it is not JSON.
+  nlohmann::json call(const std::string& method, const nlohmann::json& params = nlohmann::json::object());
+
+  int fd() const { return fd_.get(); }
+
+ private:
+  UniqueFd fd_;
+  int timeout_ms_;
+  std::string buffer_;
+  std::int64_t next_id_ = 1;
+};
+
+}  // namespace lsp::planner
