@@ -390,6 +390,23 @@ void Cross::start_pivots(const CrossPivots* warm_start) {
       right_[k] = J.topRows(std::min<Index>(J.rows(), opt_.rmax));
       right_piv_[k] = static_cast<int>(right_[k].rows());
     }
+    // Left pivots are optional: they only make the first left-to-right sweep prefer them (sticky pivots).
+    if (!warm_start->left.empty()) {
+      if (static_cast<int>(warm_start->left.size()) != d_ - 1)
+        throw std::invalid_argument("cross: warm_start.left has " + std::to_string(warm_start->left.size()) + " sets, expected 0 or d - 1 = " + std::to_string(d_ - 1));
+      for (int k = 0; k < d_ - 1; ++k) {
+        const IndexBatch& I = warm_start->left[k];
+        if (I.cols() != k + 1)
+          throw std::invalid_argument("cross: warm_start.left[" + std::to_string(k) + "] has " + std::to_string(I.cols()) + " columns, expected " + std::to_string(k + 1));
+        for (Index s = 0; s < I.rows(); ++s)
+          for (Index c = 0; c < I.cols(); ++c)
+            if (I(s, c) < 0 || I(s, c) >= n_[c])
+              throw std::invalid_argument("cross: warm_start.left[" + std::to_string(k) + "] has index " + std::to_string(I(s, c)) + " in dimension " +
+                                          std::to_string(c) + ", allowed [0, " + std::to_string(n_[c]) + ")");
+        left_[k + 1] = I;
+        left_piv_[k + 1] = static_cast<int>(I.rows());
+      }
+    }
     return;
   }
   // Cold start: suffixes of the held-out points with the largest |f| (distinct per bond); those points

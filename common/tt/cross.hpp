@@ -2,24 +2,34 @@
 // TT-cross: builds a TensorTrain from a batched black-box function on an integer grid by alternating
 // one-site cross interpolation, rank-adaptive, stopped by the error on held-out random grid points.
 //
-// Algorithm (why this one — measured with `lsp-bench tt`, see the numbers in trainer/bench/tt_bench.cpp):
-//  * One-site sweeps. Core k is the fibre f(I_{k-1} x [n_k] x J_k) over the current left/right pivot
-//    sets; it is evaluated in full, as one batch, and pivots for the next bond are chosen in it by a
-//    partial-rank-revealing LU with full pivoting (prrLU), stopped when the largest residual is below
+// The scheme, and why (chosen by measurement with `lsp-bench tt`, d = 10, n = 50, tol 1e-6, 1 thread):
+//  * One-site sweeps. Core k's fibre f(I_{k-1} x [n_k] x J_k) over the current left/right index sets is
+//    evaluated in full, as one batch (the next core's points depend on this core's pivots, so a core is
+//    the largest batch a sweep allows). Pivots for the next bond are chosen in it by a partial
+//    rank-revealing LU with full pivoting (prrLU), stopped when the largest residual is below
 //    pivot_tol * eps * max|f|. Inside an evaluated fibre a full pivot search costs no evaluations, so
-//    rook search (which saves evaluations on a two-site superblock) buys nothing here.
-//  * Rank growth by kick-rank: the next pivot set is the prrLU pivots plus `kick_rank` random extra
-//    rows (columns on the way back). A fibre can only reveal rank up to its number of columns; the extra
-//    indices give the next fibre room to show a larger rank, so a bond grows by up to kick_rank per sweep,
-//    and the margin tells when the rank is enough.
-//  * Two-site TCI (prrLU + rook search on r n x n r superblocks) was the alternative. The public C++ TCI
-//    library measured in REFERENCE.md is exactly that scheme; this one-site scheme needs fewer
-//    evaluations and less time on all reference cases (table in the report / bench header), because a
-//    fibre of r n r entries yields a whole core while a rook step yields one pivot.
-//  * Fibres are cached per core together with the pivot sets they were evaluated on; a new fibre copies
-//    the entries whose left and right multi-indices it shares with the cached one (matched by a linear
-//    scan over at most rmax + kick_rank rows) and evaluates only the rest. No hash map: for a cheap
-//    integrand a hash lookup per point costs about as much as the integrand.
+//    rook search, which saves evaluations on a two-site superblock, has nothing to save here.
+//  * Sticky pivots: a former pivot is kept while its residual is >= 0.5 x the largest one. Plain
+//    full pivoting re-picks near-equivalent pivots every sweep and invalidates the cached fibres;
+//    sticky pivots cut evaluations 2-2.5x at the same accuracy.
+//  * Kick-rank: each index set holds the pivots plus kick_rank extra indices, so the next fibre can
+//    reveal a larger rank (a fibre shows at most as much rank as it has columns); a bond whose fibre
+//    needs all its indices gets max(kick_rank, kick_growth * rank) extras (high ranks in O(log) sweeps).
+//    While the held-out error is >= eps the extras are drawn afresh at random (exploration: a fixed
+//    point of the index sets can stall above eps); once below eps they are kept, so the confirming
+//    sweeps find every point in the fibre cache and cost almost no evaluations.
+//  * Fibres are cached per core with the index sets they were evaluated on; a new fibre copies the
+//    entries whose left and right multi-indices it shares with the cached one (matched by a linear scan
+//    over at most rmax + kicks rows) and evaluates only the rest. No hash map: for a cheap integrand a
+//    hash lookup per point costs about as much as the integrand.
+//  * Stopping: test_points random grid points are evaluated once (counted); the top-|f| ones seed the
+//    first right pivots and leave the held-out set. Stop after converged_sweeps consecutive sweeps with
+//    held-out error < eps and unchanged ranks (equal to the last sweep's, or to the last sweep's in the
+//    same direction: the two directions can reveal a bond's rank differently and then alternate).
+//  * Versus two-site TCI with prrLU + rook search (the public C++ library of REFERENCE.md): evaluations
+//    1/(1+|x|^2) 53,550 vs 112,935; exp(-|x|) 153,700 vs 283,701; Ackley 135,250 vs 303,278;
+//    sin(sum x) 7,800 vs 9,335; max rel. error on 10,000 random points <= 3.7e-7 vs <= 3.9e-6, and
+//    4-20x less time. Two-site pays r n r entries per pivot search for one pivot at a time.
 // A "sweep" is one pass over all cores in one direction; directions alternate (left-to-right first).
 
 #include <cstdint>
@@ -84,7 +94,7 @@ struct CrossOptions {
 
 /// Pivot multi-index sets, reusable to warm-start the cross of a similar function on the same grid.
 struct CrossPivots {
-  /// left[k], k = 0..d-2: prefixes (rows) over dimensions 0..k (k + 1 columns).
+  /// left[k], k = 0..d-2: prefixes (rows) over dimensions 0..k (k + 1 columns). May be empty in a warm start.
   std::vector<IndexBatch> left;
   /// right[k], k = 0..d-2: suffixes (rows) over dimensions k+1..d-1 (d - 1 - k columns).
   std::vector<IndexBatch> right;
@@ -96,8 +106,9 @@ struct CrossResult {
   CrossPivots pivots;
 };
 
-/// Cross interpolation of f on the grid sizes[0] x ... x sizes[d-1]. warm_start (optional) supplies the
-/// starting right pivots (e.g. the pivots of a previous cross of a similar function on the same sizes).
+/// Cross interpolation of f on the grid sizes[0] x ... x sizes[d-1]. warm_start (optional, e.g. the pivots of
+/// a previous cross of a similar function on the same sizes) supplies the starting right pivots and, if its
+/// `left` is not empty, left pivots the first sweep prefers; it typically saves a third of the evaluations.
 /// Throws std::invalid_argument on bad options, sizes or warm-start pivots (message names the field).
 CrossResult cross(const std::vector<int>& sizes, const BatchFunction& f, const CrossOptions& options = {},
                   const CrossPivots* warm_start = nullptr);

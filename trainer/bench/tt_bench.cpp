@@ -180,7 +180,9 @@ void add_tt_bench(CLI::App& app) {
   sub->add_option("--seed", cfg->seed, "seed of the cross and of the error points (default: 0)");
   sub->add_option("--error-points", cfg->error_points, "random grid points for max_abs_err / max_rel_err, >= 1 (default: 10000)")->check(CLI::Range(1, 100000000));
   sub->add_option("--rmax", cfg->cross.rmax, "largest TT rank, >= 1 (default: 100)")->check(CLI::Range(1, 100000));
-  sub->add_option("--kick-rank", cfg->cross.kick_rank, "extra random pivots per bond and sweep, >= 1 (default: 2)")->check(CLI::Range(1, 1000));
+  sub->add_option("--kick-rank", cfg->cross.kick_rank, "extra pivots per bond beyond the revealed rank, >= 1 (default: 2)")->check(CLI::Range(1, 1000));
+  sub->add_option("--kick-growth", cfg->cross.kick_growth, "extras on a bond that needs all its pivots: max(kick-rank, kick-growth * rank), in [0,4] (default: 0.25)")
+      ->check(CLI::Range(0.0, 4.0));
   sub->add_option("--pivot-tol", cfg->cross.pivot_tol, "prrLU stop at residual < pivot_tol * tol * max|f|, in (0,1] (default: 0.1)")->check(CLI::Range(1e-12, 1.0));
   sub->add_option("--test-points", cfg->cross.test_points, "held-out points of the cross's stopping rule, >= 1 (default: 1000)")->check(CLI::Range(1, 100000000));
   sub->add_option("--initial-rank", cfg->cross.initial_rank, "starting right pivots per bond, >= 1 (default: 1)")->check(CLI::Range(1, 100000));
