@@ -1,0 +1,325 @@
+#include "planner/core/geometry.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+namespace lsp::planner {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+[[noreturn]] void fail(const std::string& source, const std::string& field, const std::string& what) {
+  throw std::invalid_argument(source + ": " + field + ": " + what);
+}
+
+std::string dump(const nlohmann::json& v) { return v.dump(); }
+
+double number(const nlohmann::json& v, const std::string& source, const std::string& field) {
+  if (!v.is_number()) fail(source, field, "expected a number, got " + dump(v));
+  const double x = v.get<double>();
+  if (!std::isfinite(x)) fail(source, field, "must be finite");
+  return x;
+}
+
+Eigen::VectorXd vec(const nlohmann::json& v, int n, const std::string& source, const std::string& field, bool angles_as_pi = true) {
+  if (!v.is_array() || static_cast<int>(v.size()) != n)
+    fail(source, field, "expected an array of " + std::to_string(n) + " numbers, got " + dump(v));
+  Eigen::VectorXd out(n);
+  for (int i = 0; i < n; ++i) {
+    const std::string f = field + "[" + std::to_string(i) + "]";
+    out(i) = angles_as_pi ? parse_angle_value(v[i], source + ": " + f) : number(v[i], source, f);
+  }
+  return out;
+}
+
+VarSpec parse_var(const nlohmann::json& v, const std::string& source, const std::string& field) {
+  if (!v.is_object()) fail(source, field, "expected an object with one of range, values, rule");
+  VarSpec s;
+  int n = 0;
+  if (v.contains("range")) {
+    ++n;
+    const Eigen::VectorXd r = vec(v["range"], 2, source, field + ".range");
+    if (!(r(0) <= r(1))) fail(source, field + ".range", "needs lo <= hi, got " + dump(v["range"]));
+    s.kind = VarSpec::Kind::range;
+    s.lo = r(0);
+    s.hi = r(1);
+  }
+  if (v.contains("values")) {
+    ++n;
+    const auto& a = v["values"];
+    if (!a.is_array() || a.empty()) fail(source, field + ".values", "expected a non-empty array, got " + dump(a));
+    s.kind = VarSpec::Kind::values;
+    for (std::size_t i = 0; i < a.size(); ++i)
+      s.values.push_back(parse_angle_value(a[i], source + ": " + field + ".values[" + std::to_string(i) + "]"));
+  }
+  if (v.contains("rule")) {
+    ++n;
+    if (!v["rule"].is_string()) fail(source, field + ".rule", "expected a string");
+    s.kind = VarSpec::Kind::rule;
+    s.rule = v["rule"].get<std::string>();
+    static const std::set<std::string> rules{"flush_wall", "edge", "keep"};
+    if (!rules.count(s.rule)) fail(source, field + ".rule", "unknown rule '" + s.rule + "'; allowed: flush_wall, edge, keep");
+  }
+  if (n != 1) fail(source, field, "needs exactly one of range, values, rule");
+  return s;
+}
+
+OperatorKind parse_kind(const std::string& k, const std::string& source, const std::string& field) {
+  static const std::map<std::string, OperatorKind> kinds{
+      {"planar", OperatorKind::planar},           {"pivot", OperatorKind::pivot},
+      {"grasp_carry", OperatorKind::grasp_carry}, {"tool_grasp", OperatorKind::tool_grasp},
+      {"tool_place", OperatorKind::tool_place},   {"tool_pull", OperatorKind::tool_pull},
+      {"tool_release", OperatorKind::tool_release}};
+  const auto it = kinds.find(k);
+  if (it == kinds.end())
+    fail(source, field, "unknown kind '" + k + "'; allowed: planar, pivot, grasp_carry, tool_grasp, tool_place, tool_pull, tool_release");
+  return it->second;
+}
+
+// The variables each kind accepts, and the skills it may run.
+const std::vector<std::string>& kind_vars(OperatorKind k) {
+  static const std::map<OperatorKind, std::vector<std::string>> v{
+      {OperatorKind::planar, {"x", "y", "yaw"}},          {OperatorKind::pivot, {"beta_goal"}},
+      {OperatorKind::grasp_carry, {"x", "y", "z", "yaw"}}, {OperatorKind::tool_grasp, {"s"}},
+      {OperatorKind::tool_place, {"angle"}},              {OperatorKind::tool_pull, {"distance"}},
+      {OperatorKind::tool_release, {}}};
+  return v.at(k);
+}
+
+std::string kind_skills(OperatorKind k) {
+  switch (k) {
+    case OperatorKind::planar: return "push|pull";
+    case OperatorKind::pivot: return "pivot";
+    case OperatorKind::grasp_carry: return "pick";
+    case OperatorKind::tool_grasp: return "pick";
+    case OperatorKind::tool_place: return "place";
+    case OperatorKind::tool_pull: return "pull";
+    case OperatorKind::tool_release: return "place";
+  }
+  return "";
+}
+
+std::string join(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s.empty() ? "(none)" : s;
+}
+
+}  // namespace
+
+bool is_angle(int c) { return c == kOroll || c == kOpitch || c == kOyaw || c == kEroll || c == kEpitch || c == kEyaw || c == kTyaw; }
+
+std::string coord_name(int c) {
+  static const char* names[] = {"object.x",         "object.y",         "object.z",       "object.roll",
+                                "object.pitch",     "object.yaw",       "end_effector.x", "end_effector.y",
+                                "end_effector.z",   "end_effector.roll", "end_effector.pitch", "end_effector.yaw",
+                                "tool.x",           "tool.y",           "tool.yaw"};
+  return (c >= 0 && c < kDimsTool) ? names[c] : "coord[" + std::to_string(c) + "]";
+}
+
+double parse_angle_value(const nlohmann::json& v, const std::string& field) {
+  if (v.is_number()) {
+    const double x = v.get<double>();
+    if (!std::isfinite(x)) throw std::invalid_argument(field + ": must be finite");
+    return x;
+  }
+  if (!v.is_string()) throw std::invalid_argument(field + ": expected a number or an expression like \"-pi/2\", got " + v.dump());
+  // [sign][coefficient]pi[/divisor]
+  const std::string s = v.get<std::string>();
+  std::size_t i = 0;
+  double sign = 1.0;
+  if (i < s.size() && (s[i] == '-' || s[i] == '+')) sign = (s[i++] == '-') ? -1.0 : 1.0;
+  const std::size_t p = s.find("pi", i);
+  if (p == std::string::npos) throw std::invalid_argument(field + ": cannot read \"" + s + "\"; expected e.g. \"pi\", \"-pi/2\", \"3pi/4\"");
+  double coef = 1.0, div = 1.0;
+  try {
+    if (p > i) coef = std::stod(s.substr(i, p - i));
+    if (p + 2 < s.size()) {
+      if (s[p + 2] != '/') throw std::invalid_argument("");
+      std::size_t used = 0;
+      div = std::stod(s.substr(p + 3), &used);
+      if (p + 3 + used != s.size() || div == 0.0) throw std::invalid_argument("");
+    }
+  } catch (const std::exception&) {
+    throw std::invalid_argument(field + ": cannot read \"" + s + "\"; expected e.g. \"pi\", \"-pi/2\", \"3pi/4\"");
+  }
+  return sign * coef * kPi / div;
+}
+
+const OperatorSpec& DomainGeometry::op(const std::string& action) const {
+  const auto it = operators.find(action);
+  if (it == operators.end()) {
+    std::vector<std::string> known;
+    for (const auto& [k, v] : operators) known.push_back(k);
+    throw std::invalid_argument("domain " + domain + ": no geometric spec for operator '" + action + "'; known: " + join(known));
+  }
+  return it->second;
+}
+
+DomainGeometry parse_geometry(const nlohmann::json& j, const std::string& source) {
+  if (!j.is_object()) fail(source, "(root)", "expected a JSON object");
+  static const std::set<std::string> top{"domain", "has_tool", "scene", "initial", "workspace", "success_error", "operators", "comment"};
+  for (const auto& [k, v] : j.items())
+    if (!top.count(k)) fail(source, k, "unknown field; allowed: domain, has_tool, scene, initial, workspace, success_error, operators, comment");
+  DomainGeometry g;
+  if (!j.contains("domain") || !j["domain"].is_string()) fail(source, "domain", "missing or not a string");
+  g.domain = j["domain"].get<std::string>();
+  g.has_tool = j.value("has_tool", false);
+
+  // Scene: every key optional, defaults from Scene.
+  Scene& s = g.scene;
+  if (j.contains("scene")) {
+    const auto& sc = j["scene"];
+    if (!sc.is_object()) fail(source, "scene", "expected an object");
+    std::map<std::string, double*> fields{
+        {"min_overhang", &s.min_overhang},   {"edge_overhang", &s.edge_overhang}, {"wall_clearance", &s.wall_clearance},
+        {"reach", &s.reach},                 {"pusher_radius", &s.pusher_radius}, {"side_pitch", &s.side_pitch},
+        {"hook_handle", &s.hook_handle},     {"hook_bar", &s.hook_bar},           {"hook_thickness", &s.hook_thickness},
+        {"hook_height", &s.hook_height},     {"release_lift", &s.release_lift},   {"table_z", &s.table_z}};
+    for (const auto& [k, v] : sc.items()) {
+      const std::string f = "scene." + k;
+      if (k == "comment") continue;
+      if (k == "table_x") {
+        const Eigen::VectorXd r = vec(v, 2, source, f, false);
+        s.table_x_lo = r(0), s.table_x_hi = r(1);
+      } else if (k == "table_y") {
+        const Eigen::VectorXd r = vec(v, 2, source, f, false);
+        s.table_y_lo = r(0), s.table_y_hi = r(1);
+      } else if (k == "wall_y") {
+        s.wall_y = number(v, source, f), s.has_wall = true;
+      } else if (k == "edge_x") {
+        s.edge_x = number(v, source, f), s.has_edge = true;
+      } else if (k == "robot_base") {
+        const Eigen::VectorXd r = vec(v, 2, source, f, false);
+        s.base_x = r(0), s.base_y = r(1);
+      } else if (k == "object_size") {
+        s.object_size = vec(v, 3, source, f, false);
+        if ((s.object_size.array() <= 0).any()) fail(source, f, "sizes must be > 0, got " + dump(v));
+      } else if (fields.count(k)) {
+        *fields[k] = parse_angle_value(v, source + ": " + f);
+      } else {
+        fail(source, f, "unknown scene field");
+      }
+    }
+    if (!(s.table_x_lo < s.table_x_hi) || !(s.table_y_lo < s.table_y_hi)) fail(source, "scene.table_x/table_y", "need lo < hi");
+    if (!(s.reach > 0)) fail(source, "scene.reach", "must be > 0, got " + std::to_string(s.reach));
+    if (s.min_overhang < 0 || s.wall_clearance < 0) fail(source, "scene.min_overhang/wall_clearance", "must be >= 0");
+  }
+
+  const int d = g.dims();
+  struct Part {
+    const char* name;
+    int first, size;
+  };
+  std::vector<Part> parts{{"object", kOx, 6}, {"end_effector", kEx, 6}};
+  if (g.has_tool) parts.push_back({"tool", kTx, 3});
+
+  g.initial = Eigen::VectorXd::Zero(d);
+  if (!j.contains("initial") || !j["initial"].is_object()) fail(source, "initial", "missing or not an object");
+  for (const auto& p : parts) {
+    if (!j["initial"].contains(p.name)) fail(source, std::string("initial.") + p.name, "missing");
+    g.initial.segment(p.first, p.size) = vec(j["initial"][p.name], p.size, source, std::string("initial.") + p.name);
+  }
+
+  g.workspace_lo = Eigen::VectorXd::Constant(d, -kPi);
+  g.workspace_hi = Eigen::VectorXd::Constant(d, kPi);
+  if (!j.contains("workspace") || !j["workspace"].is_object()) fail(source, "workspace", "missing or not an object");
+  for (const auto& p : parts) {
+    const std::string f = std::string("workspace.") + p.name;
+    if (!j["workspace"].contains(p.name)) fail(source, f, "missing");
+    const auto& w = j["workspace"][p.name];
+    if (!w.is_object() || !w.contains("lo") || !w.contains("hi")) fail(source, f, "expected {\"lo\": [...], \"hi\": [...]}");
+    g.workspace_lo.segment(p.first, p.size) = vec(w["lo"], p.size, source, f + ".lo");
+    g.workspace_hi.segment(p.first, p.size) = vec(w["hi"], p.size, source, f + ".hi");
+  }
+  for (int c = 0; c < d; ++c)
+    if (!(g.workspace_lo(c) <= g.workspace_hi(c))) fail(source, "workspace", coord_name(c) + " needs lo <= hi");
+
+  if (j.contains("success_error")) {
+    g.success_error = number(j["success_error"], source, "success_error");
+    if (!(g.success_error > 0)) fail(source, "success_error", "must be > 0");
+  }
+
+  if (!j.contains("operators") || !j["operators"].is_object() || j["operators"].empty())
+    fail(source, "operators", "missing or empty");
+  for (const auto& [name, o] : j["operators"].items()) {
+    const std::string f = "operators." + name;
+    if (!o.is_object()) fail(source, f, "expected an object");
+    OperatorSpec op;
+    op.action = name;
+    if (!o.contains("kind") || !o["kind"].is_string()) fail(source, f + ".kind", "missing or not a string");
+    op.kind = parse_kind(o["kind"].get<std::string>(), source, f + ".kind");
+    if (!o.contains("skill") || !o["skill"].is_string()) fail(source, f + ".skill", "missing or not a string");
+    op.skill = o["skill"].get<std::string>();
+    const std::string allowed = kind_skills(op.kind);
+    if (("|" + allowed + "|").find("|" + op.skill + "|") == std::string::npos)
+      fail(source, f + ".skill", "'" + op.skill + "' cannot run this kind; allowed: " + allowed);
+    const auto& names = kind_vars(op.kind);
+    if (o.contains("vars")) {
+      if (!o["vars"].is_object()) fail(source, f + ".vars", "expected an object");
+      for (const auto& [vn, vv] : o["vars"].items()) {
+        if (std::find(names.begin(), names.end(), vn) == names.end())
+          fail(source, f + ".vars." + vn, "not a variable of this kind; allowed: " + join(names));
+        op.vars[vn] = parse_var(vv, source, f + ".vars." + vn);
+      }
+    }
+    for (const auto& vn : names)
+      if (!op.vars.count(vn)) op.vars[vn] = VarSpec{VarSpec::Kind::rule, 0, 0, {}, "keep"};
+    if (op.kind == OperatorKind::pivot && op.vars["beta_goal"].kind == VarSpec::Kind::rule)
+      fail(source, f + ".vars.beta_goal", "pivot needs a range or values for beta_goal");
+    for (const auto& [vn, vs] : op.vars) {
+      if (vs.kind == VarSpec::Kind::rule && vs.rule == "flush_wall" && (vn != "y" || !s.has_wall))
+        fail(source, f + ".vars." + vn, "rule flush_wall applies to y and needs scene.wall_y");
+      if (vs.kind == VarSpec::Kind::rule && vs.rule == "edge" && (vn != "x" || !s.has_edge))
+        fail(source, f + ".vars." + vn, "rule edge applies to x and needs scene.edge_x");
+    }
+    if (o.contains("constraints")) {
+      static const std::set<std::string> known{"on_table", "clear_wall", "flush_wall", "overhang", "reach", "tool_on_table"};
+      if (!o["constraints"].is_array()) fail(source, f + ".constraints", "expected an array of names");
+      for (const auto& c : o["constraints"]) {
+        if (!c.is_string() || !known.count(c.get<std::string>()))
+          fail(source, f + ".constraints", "unknown constraint " + dump(c) +
+                                               "; allowed: on_table, clear_wall, flush_wall, overhang, reach, tool_on_table");
+        const std::string cn = c.get<std::string>();
+        if ((cn == "clear_wall" || cn == "flush_wall") && !s.has_wall) fail(source, f + ".constraints", cn + " needs scene.wall_y");
+        if (cn == "overhang" && !s.has_edge) fail(source, f + ".constraints", "overhang needs scene.edge_x");
+        op.constraints.push_back(cn);
+      }
+    }
+    if ((op.kind == OperatorKind::tool_grasp || op.kind == OperatorKind::tool_place || op.kind == OperatorKind::tool_pull ||
+         op.kind == OperatorKind::tool_release) &&
+        !g.has_tool)
+      fail(source, f + ".kind", "tool operators need has_tool = true");
+    if (o.contains("ee_after")) {
+      op.ee_after = o["ee_after"].get<std::string>();
+      if (op.ee_after != "behind" && op.ee_after != "on_top") fail(source, f + ".ee_after", "allowed: behind, on_top");
+    }
+    if (o.contains("grasp")) {
+      op.grasp = o["grasp"].get<std::string>();
+      if (op.grasp != "top" && op.grasp != "side") fail(source, f + ".grasp", "allowed: top, side");
+    }
+    for (const auto& [k, v] : o.items()) {
+      static const std::set<std::string> okeys{"kind", "skill", "vars", "constraints", "ee_after", "grasp", "comment"};
+      if (!okeys.count(k)) fail(source, f + "." + k, "unknown field; allowed: kind, skill, vars, constraints, ee_after, grasp, comment");
+    }
+    g.operators[name] = std::move(op);
+  }
+  return g;
+}
+
+DomainGeometry load_geometry(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read geometry file " + path.string());
+  nlohmann::json j;
+  try {
+    in >> j;
+  } catch (const nlohmann::json::parse_error& e) {
+    throw std::invalid_argument(path.string() + ": not valid JSON: " + e.what());
+  }
+  return parse_geometry(j, path.string());
+}
+
+}  // namespace lsp::planner

@@ -1,0 +1,133 @@
+#pragma once
+// DomainGeometry: the geometric half of a domain (models/domains/<name>/geometry.json) — the scene
+// (table, wall, edge, robot reach, object and hook dimensions), the long-horizon configuration layout,
+// the workspace used to validate requests, and one OperatorSpec per PDDL action: which skill it runs,
+// which subgoal decision variables it frees, and which switch constraints tie its subgoal to the scene.
+
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+namespace lsp::planner {
+
+/// Coordinates of the long-horizon configuration x̄: object SE(3), end effector SE(3), tool SE(2) (PM).
+/// Orientations are roll-pitch-yaw, R = Rz(yaw) Ry(pitch) Rx(roll); an end effector with zero roll and
+/// pitch points its gripper straight down.
+enum Coord : int {
+  kOx = 0, kOy, kOz, kOroll, kOpitch, kOyaw,
+  kEx, kEy, kEz, kEroll, kEpitch, kEyaw,
+  kTx, kTy, kTyaw
+};
+/// Configuration sizes without and with the tool.
+inline constexpr int kDimsNoTool = 12;
+inline constexpr int kDimsTool = 15;
+
+/// Whether coordinate c is an angle (wrapped differences, (-pi, pi]).
+bool is_angle(int c);
+/// "object.x", "end_effector.yaw", "tool.y", ...
+std::string coord_name(int c);
+
+/// One subgoal coordinate an operator frees, or the rule that fixes it.
+struct VarSpec {
+  enum class Kind { none, range, values, rule };
+  Kind kind = Kind::none;
+  /// range: [lo, hi] (m or rad, lo <= hi).
+  double lo = 0.0;
+  double hi = 0.0;
+  /// values: the categorical values (at least one).
+  std::vector<double> values;
+  /// rule: the name of the equality switch constraint (flush_wall, edge, keep).
+  std::string rule;
+};
+
+/// How an operator moves the configuration; each kind is a small kinematic model in long_horizon.cpp.
+enum class OperatorKind {
+  planar,       ///< push / pull the object in SE(2) on the table (x, y, yaw)
+  pivot,        ///< rotate the object about its floor edge against the wall (roll or pitch)
+  grasp_carry,  ///< pick the object (approach a grasp pose) and carry it to a pose (x, y, z, yaw)
+  tool_grasp,   ///< pick the hook at a distance s along its handle
+  tool_place,   ///< place the hook behind the block, pulling direction at an angle to the radial one
+  tool_pull,    ///< pull the hook (and the block in front of it) towards the robot by a distance
+  tool_release  ///< put the hook down and lift the gripper
+};
+
+struct OperatorSpec {
+  /// The PDDL action name this spec is for.
+  std::string action;
+  OperatorKind kind = OperatorKind::planar;
+  /// Skill model it runs (push, pivot, pull, pick, place).
+  std::string skill;
+  /// Decision variables / rules by name: planar {x, y, yaw}; pivot {beta_goal}; grasp_carry
+  /// {x, y, z, yaw}; tool_grasp {s}; tool_place {angle}; tool_pull {distance}.
+  std::map<std::string, VarSpec> vars;
+  /// Inequality switch constraints (penalised, and a solution must satisfy them):
+  /// on_table, clear_wall, flush_wall, overhang, reach, tool_on_table.
+  std::vector<std::string> constraints;
+  /// planar: where the end effector ends ("behind": pusher on the face that pushed; "on_top": on top of the object).
+  std::string ee_after = "on_top";
+  /// grasp_carry: "top" (gripper down, object yaw) or "side" (gripper horizontal from +x, pitch = side_pitch).
+  std::string grasp = "top";
+};
+
+/// The scene constants (SI units).
+struct Scene {
+  /// Table surface extent in x and y, m, and its height z, m.
+  double table_x_lo = 0.0, table_x_hi = 1.0, table_y_lo = -0.5, table_y_hi = 0.5, table_z = 0.0;
+  /// Wall plane y = wall_y, m; objects live at y < wall_y. NaN if the domain has no wall.
+  double wall_y = 0.0;
+  bool has_wall = false;
+  /// Table edge x = edge_x, m (the side grasp needs an overhang past it). NaN if none.
+  double edge_x = 0.0;
+  bool has_edge = false;
+  /// Required overhang past the edge for a side grasp, m, >= 0; and the overhang the edge rule aims for.
+  double min_overhang = 0.02;
+  double edge_overhang = 0.03;
+  /// Gap kept from the wall by pull_center (clear_wall), m, >= 0.
+  double wall_clearance = 0.05;
+  /// Robot base position (x, y), m, and reach radius of the gripper in the plane, m (> 0).
+  double base_x = 0.0, base_y = 0.0, reach = 1e9;
+  /// Object full size along its body x, y, z, m (> 0).
+  Eigen::Vector3d object_size{0.12, 0.12, 0.12};
+  /// Pusher radius, m (push contact gap).
+  double pusher_radius = 0.005;
+  /// Gripper pitch of a side grasp, rad.
+  double side_pitch = 1.5707963267948966;
+  /// Hook: handle along tool +x from the corner (length, m); bar along tool +y (length, m); bar
+  /// thickness, m; height of the grasp above the table, m.
+  double hook_handle = 0.4, hook_bar = 0.15, hook_thickness = 0.02, hook_height = 0.02;
+  /// Lift of the gripper when releasing the hook, m.
+  double release_lift = 0.1;
+};
+
+struct DomainGeometry {
+  std::string domain;
+  bool has_tool = false;
+  Scene scene;
+  /// Default initial configuration (dims() entries).
+  Eigen::VectorXd initial;
+  /// Workspace box per coordinate (targets and initial configurations must lie inside).
+  Eigen::VectorXd workspace_lo, workspace_hi;
+  /// A rollout reaches the target when its final error is below this (m / rad mixed L2 norm), > 0.
+  double success_error = 0.05;
+  /// Operator specs by PDDL action name.
+  std::map<std::string, OperatorSpec> operators;
+
+  int dims() const { return has_tool ? kDimsTool : kDimsNoTool; }
+  /// The spec of a lifted action; throws std::invalid_argument naming it and the known ones.
+  const OperatorSpec& op(const std::string& action) const;
+};
+
+/// Parses a number or an expression of pi: "pi", "-pi/2", "3pi/4", "0.5" (field names the input in errors).
+double parse_angle_value(const nlohmann::json& v, const std::string& field);
+
+/// Builds the geometry from its JSON; `source` names the file in errors. Throws std::invalid_argument
+/// naming the source, the field, the bad value and the allowed values.
+DomainGeometry parse_geometry(const nlohmann::json& j, const std::string& source = "geometry.json");
+/// Reads and parses a geometry.json file.
+DomainGeometry load_geometry(const std::filesystem::path& path);
+
+}  // namespace lsp::planner

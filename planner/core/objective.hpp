@@ -1,0 +1,141 @@
+#pragma once
+// SkeletonObjective: the subgoal program of one skill skeleton (paper Eq. 8 with Psi of Eq. 15),
+//   J(z) = sum_k V_k(Gamma_k(x̄_k0, x̄_kT)) - lambda ||x̄_KT - x̄_T||_scored - w (switch-constraint and
+//          out-of-model violations),
+// where z are the decision variables the skeleton's operators free. A population is evaluated as one
+// batch per skill segment through TensorTrain::eval (no per-sample TT calls).
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "common/store/model_store.hpp"
+#include "common/tt/grid.hpp"
+#include "planner/core/batch_objective.hpp"
+#include "planner/core/geometry.hpp"
+
+namespace lsp::planner {
+
+/// Skill name -> the stored model (the planner uses its "value" tensor; verification its "advantage").
+using SkillLibrary = std::map<std::string, store::Model>;
+
+/// The scored part of the target configuration.
+struct Target {
+  /// A full configuration (dims() entries); only the `scored` coordinates matter.
+  Eigen::VectorXd value;
+  /// Coordinates (Coord) that enter the final error, ascending.
+  std::vector<int> scored;
+};
+
+struct ObjectiveConfig {
+  /// What the path term scores. value: sum_k V_k (LSP, Eq. 8). euclidean: -sum_k ||x̄_kT - x̄_k0||
+  /// (configuration distance, angles wrapped), the STAP-style feasibility search that prefers the
+  /// feasible subgoal closest to where each step starts; details() still reports the true V_k.
+  enum class PathCost { value, euclidean };
+  PathCost path_cost = PathCost::value;
+  /// lambda of Psi (paper Eq. 15), per unit of final error; >= 0.
+  double lambda = 100.0;
+  /// Weight of switch-constraint and out-of-model violations (m or rad), per unit; >= 0. Equal to lambda
+  /// by default: a metre of violation costs what a metre of final error costs.
+  double violation_weight = 100.0;
+};
+
+/// Everything about one decision vector: the subgoals x̄_kT (one configuration per step), V_k per step
+/// (a pick sums its approach and carry segments), J, final error and the total violation.
+struct Evaluation {
+  std::vector<Eigen::VectorXd> subgoals;
+  std::vector<double> values;
+  double objective = 0.0;
+  double final_error = 0.0;
+  double violation = 0.0;
+};
+
+/// Preallocated buffers of one batched evaluation; reuse it across calls of the same batch size.
+struct ObjectiveWorkspace {
+  /// Skill states per segment, N x skill dims.
+  std::vector<tt::PointBatch> states;
+  Eigen::VectorXd violation;
+  Eigen::VectorXd error;
+  Eigen::VectorXd distance;
+  int rows = 0;
+};
+
+class SkeletonObjective final : public BatchObjective {
+ public:
+  /// actions: lifted PDDL action names of the skeleton, in order; x0: initial configuration (dims()
+  /// entries); every skill the actions run must be in `library` with a "value" tensor whose grid has
+  /// the skill's state dimensions. Throws std::invalid_argument naming the operator, skill or size.
+  SkeletonObjective(const DomainGeometry& geometry, const SkillLibrary& library, std::vector<std::string> actions,
+                    Eigen::VectorXd x0, Target target, ObjectiveConfig config = {});
+
+  const std::vector<Variable>& variables() const override { return vars_; }
+  /// BatchObjective: evaluate with the object's own workspace (not thread-safe on one object).
+  void evaluate(const tt::PointBatch& z, Eigen::Ref<Eigen::VectorXd> J) override { evaluate(z, own_, J); }
+  const std::vector<std::string>& actions() const { return actions_; }
+  int steps() const { return static_cast<int>(actions_.size()); }
+  const ObjectiveConfig& config() const { return config_; }
+
+  /// J for each row of z (N x num_variables(), categorical columns hold one of their values);
+  /// error(p) and violation(p) are left in ws. Thread-safe for distinct workspaces.
+  void evaluate(const tt::PointBatch& z, ObjectiveWorkspace& ws, Eigen::Ref<Eigen::VectorXd> J) const;
+  /// Full details of one decision vector.
+  Evaluation details(const Eigen::VectorXd& z) const;
+
+  /// Final configurations x̄_KT for each row of z (kinematics only, no values): out is N x dims.
+  void final_configurations(const tt::PointBatch& z, tt::PointBatch& out) const;
+  /// A structural lower bound on the final error: for every combination of the categorical values,
+  /// the scored coordinates whose final value does not move when the continuous variables are probed
+  /// at `probes` random points (their dependence on them is structurally nil: set by rules or
+  /// untouched) give an error no continuous choice can reduce; the bound is the smallest such error
+  /// over the combinations. Returns 0 (no screen) when there are more than max_combinations.
+  /// The MCTS uses it to skip optimising skeletons that cannot reach the target.
+  double error_lower_bound(int probes = 8, std::uint64_t seed = 0, int max_combinations = 256) const;
+
+ private:
+  struct Segment {
+    std::string skill;
+    const store::NamedTT* value = nullptr;
+    int dims = 0;
+  };
+  // Variable slots of a step (kind-specific meaning, see kind_vars in geometry.cpp): planar x, y, yaw;
+  // pivot beta_goal; grasp_carry x, y, z, yaw; tool_grasp s; tool_place angle; tool_pull distance.
+  enum Rule : int { kFree = 0, kKeep, kFlushWall, kEdge };
+  enum Flag : unsigned { kOnTable = 1, kClearWall = 2, kFlushWallC = 4, kOverhang = 8, kReach = 16, kToolOnTable = 32 };
+  struct Step {
+    const OperatorSpec* spec = nullptr;
+    OperatorKind kind = OperatorKind::planar;
+    bool push = false, ee_behind = false, side_grasp = false;
+    /// Column in z of each slot, -1 for rules; the rule of each slot.
+    int column[4] = {-1, -1, -1, -1};
+    Rule rule[4] = {kKeep, kKeep, kKeep, kKeep};
+    unsigned flags = 0;
+    std::vector<int> segments;
+  };
+  // Moves row x (dims()) through step k with decision row z; writes the step's skill states into
+  // states[seg] (row p) and adds the constraint violation to *violation.
+  void apply_step(int k, const double* z, double* x, std::vector<tt::PointBatch>& states, Eigen::Index p, double* violation) const;
+  double final_error(const double* x) const;
+  double box_violation(int seg, const tt::PointBatch& s, Eigen::Index p) const;
+  void prepare(ObjectiveWorkspace& ws, int rows) const;
+
+  ObjectiveWorkspace own_;
+  const DomainGeometry* geo_;
+  std::vector<std::string> actions_;
+  Eigen::VectorXd x0_;
+  Target target_;
+  ObjectiveConfig config_;
+  std::vector<Variable> vars_;
+  std::vector<Step> steps_;
+  std::vector<Segment> segments_;
+  // Per segment: the push contact columns (gap, p_y) are clamped into the box, not penalised.
+  std::vector<Eigen::VectorXd> seg_lo_, seg_hi_;
+};
+
+/// Wrapped difference a - b in (-pi, pi].
+double angle_diff(double a, double b);
+/// Euclidean distance of two configurations (dims entries each), angle differences wrapped.
+double configuration_distance(const double* a, const double* b, int dims);
+
+}  // namespace lsp::planner

@@ -1,0 +1,337 @@
+#include "planner/core/optimizer.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <random>
+#include <stdexcept>
+
+#include "common/tt/cross.hpp"
+#include "common/tt/optimize.hpp"
+
+namespace lsp::planner {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+void check_variables(const std::vector<Variable>& vars) {
+  for (const auto& v : vars) {
+    if (v.categorical && v.values.empty()) throw std::invalid_argument("variable " + v.name + ": categorical with no values");
+    if (!v.categorical && !(v.lo <= v.hi)) throw std::invalid_argument("variable " + v.name + ": needs lo <= hi");
+  }
+}
+
+// Uniform sample of every variable into row p of z.
+void sample_uniform(const std::vector<Variable>& vars, tt::PointBatch& z, Eigen::Index p, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  for (std::size_t j = 0; j < vars.size(); ++j) {
+    const Variable& v = vars[j];
+    if (v.categorical) {
+      const std::size_t i = std::min(v.values.size() - 1, static_cast<std::size_t>(u01(rng) * v.values.size()));
+      z(p, j) = v.values[i];
+    } else {
+      z(p, j) = v.lo + (v.hi - v.lo) * u01(rng);
+    }
+  }
+}
+
+int category_of(const Variable& v, double value) {
+  int best = 0;
+  double bd = 1e300;
+  for (std::size_t i = 0; i < v.values.size(); ++i) {
+    const double d = std::abs(v.values[i] - value);
+    if (d < bd) bd = d, best = static_cast<int>(i);
+  }
+  return best;
+}
+
+// Reads an optional config field with a range check.
+template <class T>
+void field(const nlohmann::json& o, const std::string& opt, const char* key, T& dst, double lo, double hi, bool lo_open = false) {
+  if (!o.contains(key)) return;
+  const auto& v = o[key];
+  if (!v.is_number()) throw std::invalid_argument(opt + "." + key + ": expected a number, got " + v.dump());
+  const double x = v.get<double>();
+  const bool ok = std::isfinite(x) && (lo_open ? x > lo : x >= lo) && x <= hi && (!std::is_integral<T>::value || x == std::floor(x));
+  if (!ok)
+    throw std::invalid_argument(opt + "." + key + ": " + v.dump() + " is outside " + (lo_open ? "(" : "[") + std::to_string(lo) + ", " +
+                                std::to_string(hi) + "]" + (std::is_integral<T>::value ? " (integer)" : ""));
+  dst = static_cast<T>(x);
+}
+
+// The shared CEM-MD loop, optionally starting from a given Gaussian (TTGO refinement).
+OptimizerResult run_cem(BatchObjective& f, const CemConfig& cfg, std::mt19937_64& rng, const Eigen::VectorXd* mu0,
+                        const Eigen::VectorXd* sigma0) {
+  const auto t0 = Clock::now();
+  const auto& vars = f.variables();
+  check_variables(vars);
+  const int nv = static_cast<int>(vars.size());
+  const int n = cfg.population;
+  const int ne = std::max(1, static_cast<int>(std::ceil(cfg.elite_fraction * n)));
+
+  OptimizerResult res;
+  res.z = Eigen::VectorXd::Zero(nv);
+  tt::PointBatch z(n, std::max(nv, 1));
+  z.resize(n, nv);
+  Eigen::VectorXd J(n);
+  std::vector<int> order(n);
+  Eigen::VectorXd mu = Eigen::VectorXd::Zero(nv), sigma = Eigen::VectorXd::Zero(nv);
+  std::vector<std::vector<double>> prob(nv);
+  for (int j = 0; j < nv; ++j)
+    if (vars[j].categorical) prob[j].assign(vars[j].values.size(), 1.0 / vars[j].values.size());
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+
+  bool gaussian = mu0 != nullptr;
+  if (gaussian) mu = *mu0, sigma = *sigma0;
+  int flat = 0;
+  for (int h = 0; h < cfg.max_iterations; ++h) {
+    for (int p = 0; p < n; ++p) {
+      if (!gaussian) {
+        sample_uniform(vars, z, p, rng);
+        continue;
+      }
+      for (int j = 0; j < nv; ++j) {
+        const Variable& v = vars[j];
+        if (v.categorical) {
+          double r = u01(rng), acc = 0.0;
+          std::size_t i = 0;
+          for (; i + 1 < prob[j].size(); ++i) {
+            acc += prob[j][i];
+            if (r < acc) break;
+          }
+          z(p, j) = v.values[i];
+        } else {
+          z(p, j) = std::clamp(mu(j) + sigma(j) * normal(rng), v.lo, v.hi);
+        }
+      }
+    }
+    // A variable-free skeleton still has one objective value (rows are identical).
+    f.evaluate(z, J);
+    res.evaluations += n;
+    ++res.iterations;
+    std::iota(order.begin(), order.end(), 0);
+    // Ties broken by index so that results do not depend on the sort implementation.
+    std::partial_sort(order.begin(), order.begin() + ne, order.end(), [&](int a, int b) { return J(a) > J(b) || (J(a) == J(b) && a < b); });
+    const double before = res.objective;
+    if (J(order[0]) > res.objective) {
+      res.objective = J(order[0]);
+      res.z = z.row(order[0]).transpose();
+    }
+    if (nv == 0) break;
+    // Elite statistics.
+    for (int j = 0; j < nv; ++j) {
+      const Variable& v = vars[j];
+      if (v.categorical) {
+        std::fill(prob[j].begin(), prob[j].end(), 0.0);
+        for (int e = 0; e < ne; ++e) prob[j][category_of(v, z(order[e], j))] += 1.0 / ne;
+      } else {
+        double m = 0.0;
+        for (int e = 0; e < ne; ++e) m += z(order[e], j);
+        m /= ne;
+        double s2 = 0.0;
+        for (int e = 0; e < ne; ++e) s2 += (z(order[e], j) - m) * (z(order[e], j) - m);
+        mu(j) = m;
+        sigma(j) = std::max(std::sqrt(s2 / ne), cfg.min_std_fraction * (v.hi - v.lo));
+      }
+    }
+    gaussian = true;
+    if (h > 0 && res.objective - before < cfg.tolerance) {
+      if (++flat >= cfg.patience) break;
+    } else {
+      flat = 0;
+    }
+  }
+  res.seconds = since(t0);
+  return res;
+}
+
+}  // namespace
+
+CemMd::CemMd(CemConfig config) : config_(config) {
+  if (config_.population < 2) throw std::invalid_argument("cem-md.population: must be >= 2, got " + std::to_string(config_.population));
+  if (!(config_.elite_fraction > 0 && config_.elite_fraction <= 1))
+    throw std::invalid_argument("cem-md.elite_fraction: must be in (0, 1], got " + std::to_string(config_.elite_fraction));
+  if (config_.max_iterations < 1) throw std::invalid_argument("cem-md.max_iterations: must be >= 1");
+  if (config_.patience < 1) throw std::invalid_argument("cem-md.patience: must be >= 1");
+}
+
+OptimizerResult CemMd::optimize(BatchObjective& f, std::uint64_t seed) const {
+  std::mt19937_64 rng(seed);
+  return run_cem(f, config_, rng, nullptr, nullptr);
+}
+
+RandomShooting::RandomShooting(ShootingConfig config) : config_(config) {
+  if (config_.samples < 1 || config_.batch < 1) throw std::invalid_argument("shooting.samples and shooting.batch must be >= 1");
+}
+
+OptimizerResult RandomShooting::optimize(BatchObjective& f, std::uint64_t seed) const {
+  const auto t0 = Clock::now();
+  const auto& vars = f.variables();
+  check_variables(vars);
+  std::mt19937_64 rng(seed);
+  OptimizerResult res;
+  res.z = Eigen::VectorXd::Zero(vars.size());
+  const int b = std::min(config_.batch, config_.samples);
+  tt::PointBatch z(b, vars.size());
+  Eigen::VectorXd J(b);
+  for (int done = 0; done < config_.samples; done += b) {
+    for (int p = 0; p < b; ++p) sample_uniform(vars, z, p, rng);
+    f.evaluate(z, J);
+    res.evaluations += b;
+    ++res.iterations;
+    Eigen::Index best;
+    const double m = J.maxCoeff(&best);
+    if (m > res.objective) res.objective = m, res.z = z.row(best).transpose();
+  }
+  res.seconds = since(t0);
+  return res;
+}
+
+Ttgo::Ttgo(TtgoConfig config) : config_(config) {
+  if (config_.nodes < 2) throw std::invalid_argument("ttgo.nodes: must be >= 2");
+  if (!(config_.alpha >= 0 && config_.alpha < 1)) throw std::invalid_argument("ttgo.alpha: must be in [0, 1)");
+  if (config_.top_k < 1 || config_.samples < 0) throw std::invalid_argument("ttgo.top_k must be >= 1 and ttgo.samples >= 0");
+}
+
+OptimizerResult Ttgo::optimize(BatchObjective& f, std::uint64_t seed) const {
+  const auto t0 = Clock::now();
+  const auto& vars = f.variables();
+  check_variables(vars);
+  const int nv = static_cast<int>(vars.size());
+  OptimizerResult res;
+  if (nv == 0) {
+    tt::PointBatch z(1, 0);
+    Eigen::VectorXd J(1);
+    f.evaluate(z, J);
+    res.z = Eigen::VectorXd::Zero(0);
+    res.objective = J(0);
+    res.evaluations = 1;
+    res.seconds = since(t0);
+    return res;
+  }
+  // Nodes per variable.
+  std::vector<std::vector<double>> nodes(nv);
+  std::vector<int> sizes(nv);
+  for (int j = 0; j < nv; ++j) {
+    const Variable& v = vars[j];
+    if (v.categorical) {
+      nodes[j] = v.values;
+    } else if (v.lo == v.hi) {
+      nodes[j] = {v.lo};
+    } else {
+      for (int i = 0; i < config_.nodes; ++i) nodes[j].push_back(v.lo + (v.hi - v.lo) * i / (config_.nodes - 1));
+    }
+    sizes[j] = static_cast<int>(nodes[j].size());
+  }
+  // A TT mode of size 1 is legal for cross; the black box maps indices to values.
+  tt::PointBatch zb;
+  auto to_points = [&](const tt::IndexBatch& idx, tt::PointBatch& z) {
+    z.resize(idx.rows(), nv);
+    for (Eigen::Index p = 0; p < idx.rows(); ++p)
+      for (int j = 0; j < nv; ++j) z(p, j) = nodes[j][idx(p, j)];
+  };
+  long evals = 0;
+  tt::BatchFunction black_box = [&](const tt::IndexBatch& idx, Eigen::Ref<Eigen::VectorXd> values) {
+    to_points(idx, zb);
+    f.evaluate(zb, values);
+    evals += idx.rows();
+  };
+  tt::CrossOptions co;
+  co.rmax = config_.rmax;
+  co.eps = config_.eps;
+  co.max_sweeps = config_.max_sweeps;
+  co.seed = seed;
+  tt::CrossResult cr = tt::cross(sizes, black_box, co);
+  res.approximation_seconds = since(t0);
+  const auto t1 = Clock::now();
+
+  // Candidates: the top-k beam of the positively shifted TT, and prioritised samples from it.
+  const double shift = tt::positive_shift(cr.tt);
+  tt::TensorTrain shifted = cr.tt + tt::TensorTrain::constant(cr.tt.sizes(), shift);
+  tt::TopKConfig kc;
+  kc.k = config_.top_k;
+  const tt::TopKResult top = tt::top_k(shifted, kc);
+  std::mt19937_64 rng(seed ^ 0x9e3779b97f4a7c15ULL);
+  tt::IndexBatch cand = top.candidates;
+  if (config_.samples > 0) {
+    tt::SampleConfig sc;
+    sc.alpha = config_.alpha;
+    const tt::IndexBatch s = tt::sample_prioritized(shifted, config_.samples, sc, rng);
+    tt::IndexBatch all(cand.rows() + s.rows(), nv);
+    all << cand, s;
+    cand = all;
+  }
+  tt::PointBatch zc;
+  to_points(cand, zc);
+  Eigen::VectorXd Jc(zc.rows());
+  f.evaluate(zc, Jc);
+  evals += zc.rows();
+  Eigen::Index best;
+  res.objective = Jc.maxCoeff(&best);
+  res.z = zc.row(best).transpose();
+
+  // Local refinement: a CEM started at the best candidate with a node-spacing std (categorical
+  // variables restart from their own distribution but are almost always kept by the elites).
+  if (config_.refine_iterations > 0) {
+    Eigen::VectorXd mu = res.z, sigma(nv);
+    for (int j = 0; j < nv; ++j) {
+      const Variable& v = vars[j];
+      sigma(j) = v.categorical ? 0.0 : config_.refine_std_nodes * (v.hi - v.lo) / std::max(1, config_.nodes - 1);
+    }
+    CemConfig cfg;
+    cfg.population = config_.refine_population;
+    cfg.max_iterations = config_.refine_iterations;
+    // Categorical variables stay at the best candidate's values: restrict them.
+    std::vector<Variable> fixed = vars;
+    for (int j = 0; j < nv; ++j)
+      if (fixed[j].categorical) fixed[j].values = {res.z(j)};
+    FunctionObjective local(fixed, [&](const tt::PointBatch& z, Eigen::Ref<Eigen::VectorXd> J) { f.evaluate(z, J); });
+    const OptimizerResult r = run_cem(local, cfg, rng, &mu, &sigma);
+    evals += r.evaluations;
+    res.iterations = r.iterations;
+    if (r.objective > res.objective) res.objective = r.objective, res.z = r.z;
+  }
+  res.evaluations = evals;
+  res.inference_seconds = since(t1);
+  res.seconds = since(t0);
+  return res;
+}
+
+std::unique_ptr<Optimizer> make_optimizer(const std::string& name, const nlohmann::json& o) {
+  if (!o.is_object()) throw std::invalid_argument(name + ": options must be a JSON object");
+  if (name == "cem-md") {
+    CemConfig c;
+    field(o, name, "population", c.population, 2, 1e7);
+    field(o, name, "elite_fraction", c.elite_fraction, 0, 1, true);
+    field(o, name, "max_iterations", c.max_iterations, 1, 1e6);
+    field(o, name, "tolerance", c.tolerance, 0, 1e300);
+    field(o, name, "patience", c.patience, 1, 1e6);
+    field(o, name, "min_std_fraction", c.min_std_fraction, 0, 0.999);
+    return std::make_unique<CemMd>(c);
+  }
+  if (name == "shooting") {
+    ShootingConfig c;
+    field(o, name, "samples", c.samples, 1, 1e9);
+    field(o, name, "batch", c.batch, 1, 1e7);
+    return std::make_unique<RandomShooting>(c);
+  }
+  if (name == "ttgo") {
+    TtgoConfig c;
+    field(o, name, "nodes", c.nodes, 2, 1e4);
+    field(o, name, "rmax", c.rmax, 1, 1e4);
+    field(o, name, "eps", c.eps, 0, 1, true);
+    field(o, name, "max_sweeps", c.max_sweeps, 1, 1e4);
+    field(o, name, "top_k", c.top_k, 1, 1e6);
+    field(o, name, "samples", c.samples, 0, 1e7);
+    field(o, name, "alpha", c.alpha, 0, 0.999999);
+    field(o, name, "refine_iterations", c.refine_iterations, 0, 1e6);
+    field(o, name, "refine_population", c.refine_population, 2, 1e7);
+    return std::make_unique<Ttgo>(c);
+  }
+  throw std::invalid_argument("optimizer: unknown '" + name + "'; allowed: cem-md, shooting, ttgo");
+}
+
+}  // namespace lsp::planner

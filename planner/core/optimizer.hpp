@@ -1,0 +1,127 @@
+#pragma once
+// Subgoal optimisers behind one interface (paper Table II): CEM-MD (Alg. 1), random shooting and TTGO
+// (TT-cross of the objective over its discretised variables, then top-k / prioritised sampling and
+// local refinement). All maximise a BatchObjective and take every random choice from a seed.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include "planner/core/batch_objective.hpp"
+
+namespace lsp::planner {
+
+struct OptimizerResult {
+  /// Best decision vector found (variables().size() entries) and its objective.
+  Eigen::VectorXd z;
+  double objective = -1e300;
+  /// Generations (CEM), batches (shooting) or refinement generations (TTGO).
+  int iterations = 0;
+  /// Points passed to the objective.
+  long evaluations = 0;
+  /// Wall-clock time, s; TTGO splits it into the TT-cross (approximation) and the rest (inference).
+  double seconds = 0.0;
+  double approximation_seconds = 0.0;
+  double inference_seconds = 0.0;
+};
+
+class Optimizer {
+ public:
+  virtual ~Optimizer() = default;
+  virtual std::string name() const = 0;
+  /// Maximises f. Deterministic for a given seed (and, for TTGO, independent of the thread count).
+  virtual OptimizerResult optimize(BatchObjective& f, std::uint64_t seed) const = 0;
+};
+
+struct CemConfig {
+  /// Population per generation C (paper: 1000); >= 2.
+  int population = 1000;
+  /// Elite fraction p (paper: 0.3); in (0, 1].
+  double elite_fraction = 0.3;
+  /// Maximum generations H (paper: 300); >= 1.
+  int max_iterations = 300;
+  /// Early stop when the best objective improved by less than this (paper: 1e-3) ...
+  double tolerance = 1e-3;
+  /// ... over this many consecutive generations; >= 1. (One flat generation happens by chance while
+  /// the elite set reshuffles; 3 keeps runs from stopping on such a blip.)
+  int patience = 3;
+  /// Floor of the Gaussian standard deviation as a fraction of the variable's range; [0, 1).
+  double min_std_fraction = 1e-4;
+};
+
+/// CEM-MD (paper Alg. 1): a diagonal Gaussian over the continuous variables (independent per
+/// variable: the subgoal coordinates are few and the elite set of 300 estimates a diagonal well, a full
+/// covariance would add O(n^2) parameters for little gain), samples clipped to the bounds, and one
+/// categorical distribution per discrete variable, p <- elite frequencies. Generation 0 samples
+/// uniformly (the paper's initial mu, Sigma, p from uniform samples). Returns the best sample seen
+/// (Alg. 1 line 18 draws one last sample from the final distribution; the best seen is never worse).
+class CemMd final : public Optimizer {
+ public:
+  explicit CemMd(CemConfig config = {});
+  std::string name() const override { return "cem-md"; }
+  OptimizerResult optimize(BatchObjective& f, std::uint64_t seed) const override;
+  const CemConfig& config() const { return config_; }
+
+ private:
+  CemConfig config_;
+};
+
+struct ShootingConfig {
+  /// Uniform samples in total; >= 1.
+  int samples = 10000;
+  /// Samples per objective call; >= 1.
+  int batch = 1000;
+};
+
+/// Random shooting: uniform samples over the box and the categories; the best is returned.
+class RandomShooting final : public Optimizer {
+ public:
+  explicit RandomShooting(ShootingConfig config = {});
+  std::string name() const override { return "shooting"; }
+  OptimizerResult optimize(BatchObjective& f, std::uint64_t seed) const override;
+
+ private:
+  ShootingConfig config_;
+};
+
+struct TtgoConfig {
+  /// Nodes per continuous variable (uniform on [lo, hi]); >= 2.
+  int nodes = 20;
+  /// TT-cross: maximum rank and target relative error.
+  int rmax = 20;
+  double eps = 1e-3;
+  int max_sweeps = 10;
+  /// Candidates from the deterministic top-k beam and from prioritised sampling; >= 1 and >= 0.
+  int top_k = 10;
+  int samples = 100;
+  /// Sampling priority alpha in [0, 1).
+  double alpha = 0.9;
+  /// Local refinement: CEM generations around the best candidate, population, initial std as a
+  /// fraction of the node spacing; generations >= 0.
+  int refine_iterations = 20;
+  int refine_population = 200;
+  double refine_std_nodes = 1.0;
+};
+
+/// TTGO (Shetty et al.): TT-cross of J over the product grid (continuous nodes, categorical values),
+/// shifted positive; candidates from the top-k beam and prioritised sampling, evaluated exactly; then
+/// a short local CEM around the best (categorical variables kept). approximation_seconds is the cross.
+class Ttgo final : public Optimizer {
+ public:
+  explicit Ttgo(TtgoConfig config = {});
+  std::string name() const override { return "ttgo"; }
+  OptimizerResult optimize(BatchObjective& f, std::uint64_t seed) const override;
+
+ private:
+  TtgoConfig config_;
+};
+
+/// "cem-md", "shooting" or "ttgo", with optional overrides of its config fields (JSON object).
+/// Throws std::invalid_argument naming the optimiser or field, the bad value and the allowed range.
+std::unique_ptr<Optimizer> make_optimizer(const std::string& name, const nlohmann::json& overrides = nlohmann::json::object());
+
+}  // namespace lsp::planner

@@ -1,0 +1,209 @@
+#include "planner/core/planner.hpp"
+
+#include <algorithm>
+#include <deque>
+#include <map>
+#include <set>
+#include <stdexcept>
+
+#include <spdlog/spdlog.h>
+
+#include "planner/core/optimizer.hpp"
+
+namespace lsp::planner {
+namespace {
+
+double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+std::uint64_t splitmix(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+// A seed per skeleton, so that a skeleton's result does not depend on when the search reaches it.
+std::uint64_t skeleton_seed(std::uint64_t seed, const std::vector<int>& ops) {
+  std::uint64_t h = splitmix(seed);
+  for (int op : ops) h = splitmix(h ^ static_cast<std::uint64_t>(op + 1));
+  return h;
+}
+
+struct CacheEntry {
+  bool reached = false;
+  /// Rejected by the structural error bound, never optimised.
+  bool screened = false;
+  Solution solution;
+};
+
+// Optimises skeletons once each; remembers the result.
+class SkeletonCache {
+ public:
+  SkeletonCache(const PlanningDomain& d, const SkillLibrary& lib, const PlanQuery& q, const PlannerConfig& c, ObjectiveConfig oc)
+      : domain_(d), library_(lib), query_(q), config_(c), objective_config_(oc),
+        optimizer_(make_optimizer(q.optimizer, c.optimizer_options)),
+        threshold_(c.error_threshold > 0 ? c.error_threshold : d.geometry.success_error) {}
+
+  const CacheEntry& get(const std::vector<int>& ops) {
+    const auto it = cache_.find(ops);
+    if (it != cache_.end()) return it->second;
+    CacheEntry e;
+    Solution& s = e.solution;
+    for (int op : ops) {
+      s.skeleton.push_back(domain_.task.operators[op].name);
+      s.actions.push_back(domain_.task.operators[op].action_name);
+    }
+    SkeletonObjective obj(domain_.geometry, library_, s.actions, query_.initial, query_.target, objective_config_);
+    const std::uint64_t seed = skeleton_seed(query_.seed, ops);
+    if (config_.screen && obj.error_lower_bound(8, seed) >= threshold_) {
+      ++screened_;
+      e.screened = true;
+      return cache_.emplace(ops, std::move(e)).first->second;
+    }
+    const OptimizerResult r = optimizer_->optimize(obj, seed);
+    ++calls_;
+    s.z = r.z;
+    s.evaluation = obj.details(r.z);
+    e.reached = s.evaluation.final_error < threshold_ && s.evaluation.violation <= config_.violation_tolerance;
+    spdlog::debug("skeleton {}: error {:.4f}, violation {:.2e}, J {:.3f}, {} generations, {:.1f} ms", join(s.skeleton),
+                  s.evaluation.final_error, s.evaluation.violation, s.evaluation.objective, r.iterations, 1e3 * r.seconds);
+    return cache_.emplace(ops, std::move(e)).first->second;
+  }
+
+  int calls() const { return calls_; }
+  int screened() const { return screened_; }
+
+  static std::string join(const std::vector<std::string>& v) {
+    std::string out;
+    for (const auto& x : v) out += (out.empty() ? "" : "-") + x;
+    return out;
+  }
+
+ private:
+  const PlanningDomain& domain_;
+  const SkillLibrary& library_;
+  const PlanQuery& query_;
+  const PlannerConfig& config_;
+  ObjectiveConfig objective_config_;
+  std::unique_ptr<Optimizer> optimizer_;
+  double threshold_;
+  std::map<std::vector<int>, CacheEntry> cache_;
+  int calls_ = 0;
+  int screened_ = 0;
+};
+
+void add_distinct(std::vector<Solution>& out, const Solution& s) {
+  for (const auto& o : out)
+    if (o.skeleton == s.skeleton) return;
+  out.push_back(s);
+}
+
+void sort_solutions(std::vector<Solution>& v) {
+  std::stable_sort(v.begin(), v.end(), [](const Solution& a, const Solution& b) { return a.evaluation.objective > b.evaluation.objective; });
+}
+
+PlanResult plan_lsp(const PlanningDomain& d, const PlanQuery& q, const PlannerConfig& c, SkeletonCache& cache, Clock::time_point t0,
+                    const Termination& term) {
+  PlanResult res;
+  SkeletonEvaluator eval = [&](const std::vector<int>& ops, const pddl::SymbolicState& s) {
+    if (term.timed_out()) return false;  // not cached: out of time, nothing learned
+    if (q.symbolic_goal && !pddl::satisfies(s, *q.symbolic_goal)) return false;
+    const bool reached = cache.get(ops).reached;
+    if (reached && res.stats.first_solution_ms < 0) res.stats.first_solution_ms = ms_since(t0);
+    return reached;
+  };
+  Mcts mcts(d.task, q.symbolic_init, eval, c.mcts, q.seed);
+  const SearchStatus st = mcts.run(term);
+  res.stats.status = to_string(st);
+  res.stats.iterations = mcts.iterations();
+  for (const auto& ops : mcts.solutions()) add_distinct(res.solutions, cache.get(ops).solution);
+  return res;
+}
+
+PlanResult plan_stap(const PlanningDomain& d, const PlanQuery& q, const PlannerConfig& c, SkeletonCache& cache, Clock::time_point t0,
+                     const Termination& term) {
+  PlanResult res;
+  if (!q.symbolic_goal) throw std::invalid_argument("symbolic_goal: the STAP baseline needs a symbolic goal");
+  // Breadth-first over symbolic states (duplicates pruned), operators in index order: skeletons reaching
+  // the goal come out shortest first, deterministically.
+  struct Item {
+    pddl::SymbolicState s;
+    std::vector<int> ops;
+  };
+  std::deque<Item> open;
+  std::set<std::vector<std::uint64_t>> seen;
+  open.push_back({q.symbolic_init, {}});
+  seen.insert(q.symbolic_init.words());
+  int tried = 0;
+  int found = 0;
+  res.stats.status = "no_skeleton";
+  while (!open.empty()) {
+    if (term.timed_out()) {
+      res.stats.status = "timeout";
+      break;
+    }
+    Item it = std::move(open.front());
+    open.pop_front();
+    if (!it.ops.empty() && pddl::satisfies(it.s, *q.symbolic_goal)) {
+      ++tried;
+      const CacheEntry& e = cache.get(it.ops);
+      if (e.reached) {
+        if (res.stats.first_solution_ms < 0) res.stats.first_solution_ms = ms_since(t0);
+        add_distinct(res.solutions, e.solution);
+        if (++found >= term.solutions) {
+          res.stats.status = "solved";
+          break;
+        }
+      }
+      if (tried >= term.max_iterations) {
+        res.stats.status = found ? "solved" : "iterations_exhausted";
+        break;
+      }
+      continue;  // a goal state is not extended
+    }
+    if (static_cast<int>(it.ops.size()) >= c.mcts.max_length) continue;
+    for (int op : d.task.applicable_operators(it.s)) {
+      pddl::SymbolicState n = pddl::succ(it.s, d.task.operators[op]);
+      if (!seen.insert(n.words()).second) continue;
+      std::vector<int> ops = it.ops;
+      ops.push_back(op);
+      open.push_back({std::move(n), std::move(ops)});
+    }
+  }
+  if (open.empty() && res.stats.status == "no_skeleton" && found) res.stats.status = "solved";
+  res.stats.iterations = tried;
+  return res;
+}
+
+}  // namespace
+
+PlanningDomain load_planning_domain(const std::filesystem::path& dir) {
+  PlanningDomain d;
+  d.task = pddl::load_task(dir);
+  d.geometry = load_geometry(dir / "geometry.json");
+  d.name = d.geometry.domain;
+  for (const auto& a : d.task.domain.actions)
+    if (!d.geometry.operators.count(a.name))
+      throw std::invalid_argument((dir / "geometry.json").string() + ": operators: no spec for PDDL action '" + a.name + "'");
+  return d;
+}
+
+PlanResult plan(const PlanningDomain& domain, const SkillLibrary& library, const PlanQuery& q, const PlannerConfig& config) {
+  const auto t0 = Clock::now();
+  Termination term;
+  term.max_iterations = q.max_iterations;
+  term.solutions = q.solutions;
+  if (q.deadline_ms) term.deadline = t0 + std::chrono::microseconds(static_cast<long long>(*q.deadline_ms * 1e3));
+  ObjectiveConfig oc;
+  oc.lambda = q.lambda;
+  if (q.mode == PlanMode::stap) oc.path_cost = ObjectiveConfig::PathCost::euclidean;
+  SkeletonCache cache(domain, library, q, config, oc);
+  PlanResult res = q.mode == PlanMode::stap ? plan_stap(domain, q, config, cache, t0, term) : plan_lsp(domain, q, config, cache, t0, term);
+  sort_solutions(res.solutions);
+  res.stats.optimizer_calls = cache.calls();
+  res.stats.screened = cache.screened();
+  res.stats.elapsed_ms = ms_since(t0);
+  return res;
+}
+
+}  // namespace lsp::planner

@@ -1,0 +1,105 @@
+#pragma once
+// The LSP loop (paper Alg. 2): MCTS proposes skeletons from the symbolic state, the subgoal optimiser
+// decides whether each reaches the geometric target (cached per skeleton), until enough solutions, the
+// iteration budget or the deadline. And the STAP-style baseline: skeletons from a breadth-first search
+// that needs the symbolic goal, each handed to the same optimiser with a feasibility objective, the
+// first that reaches the target returned.
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "planner/core/geometry.hpp"
+#include "planner/core/mcts.hpp"
+#include "planner/core/objective.hpp"
+#include "planner/pddl/task.hpp"
+
+namespace lsp::planner {
+
+/// A domain: its grounded PDDL task and its geometry.
+struct PlanningDomain {
+  std::string name;
+  pddl::Task task;
+  DomainGeometry geometry;
+};
+
+/// Loads `<dir>/domain.pddl`, `problem.pddl` and `geometry.json`, and checks that every lifted action
+/// has a geometric spec. Throws (std::invalid_argument / ParseError / std::runtime_error) naming the file.
+PlanningDomain load_planning_domain(const std::filesystem::path& dir);
+
+/// The search modes: LSP (no symbolic goal needed; with one, a rollout must also satisfy it) and STAP.
+enum class PlanMode { lsp, stap };
+
+/// A validated planning query (see request.hpp for its JSON form).
+struct PlanQuery {
+  Eigen::VectorXd initial;
+  Target target;
+  pddl::SymbolicState symbolic_init;
+  std::optional<pddl::Goal> symbolic_goal;
+  PlanMode mode = PlanMode::lsp;
+  /// Ñs: stop after this many solved iterations (LSP) / feasible skeletons (STAP); [1, 100].
+  int solutions = 5;
+  /// H̃: MCTS iterations (LSP) or skeletons tried (STAP); [1, 1e6].
+  int max_iterations = 100;
+  std::uint64_t seed = 0;
+  /// Wall-clock budget, ms; none = unlimited.
+  std::optional<double> deadline_ms;
+  /// cem-md, shooting or ttgo.
+  std::string optimizer = "cem-md";
+  /// lambda of Eq. 15; >= 0.
+  double lambda = 100.0;
+};
+
+struct PlannerConfig {
+  MctsConfig mcts;
+  /// Final error under which the target counts as reached; <= 0 means the domain's success_error.
+  double error_threshold = 0.0;
+  /// Largest total switch-constraint / out-of-model violation of a solution, m or rad; >= 0.
+  double violation_tolerance = 1e-3;
+  /// Skip skeletons whose structural final-error bound (SkeletonObjective::error_lower_bound) is
+  /// already above the threshold: they cannot reach the target, whatever the optimiser does.
+  bool screen = true;
+  /// Optimiser overrides (JSON object, see make_optimizer).
+  nlohmann::json optimizer_options = nlohmann::json::object();
+};
+
+struct Solution {
+  /// Ground operator names and their lifted actions.
+  std::vector<std::string> skeleton;
+  std::vector<std::string> actions;
+  /// Decision vector and its evaluation (subgoals, V_k, objective, final error, violation).
+  Eigen::VectorXd z;
+  Evaluation evaluation;
+  /// Set by verification (rollouts of the skill policies); empty when not verified.
+  std::optional<bool> verified;
+};
+
+struct PlanStats {
+  /// MCTS iterations (LSP) or skeletons tried (STAP).
+  int iterations = 0;
+  /// Optimiser runs (distinct skeletons optimised).
+  int optimizer_calls = 0;
+  /// Distinct skeletons rejected by the structural error bound without optimising.
+  int screened = 0;
+  double elapsed_ms = 0.0;
+  /// Time until the first solution, ms; negative when none was found.
+  double first_solution_ms = -1.0;
+  /// Outcome: solved, timeout, iterations_exhausted, tree_exhausted, no_skeleton.
+  std::string status;
+};
+
+struct PlanResult {
+  /// Distinct solved skeletons, best objective first.
+  std::vector<Solution> solutions;
+  PlanStats stats;
+};
+
+/// Plans for the query. Deterministic for a given seed when no deadline binds.
+/// Throws std::invalid_argument for a skill missing from the library or a bad optimiser option.
+PlanResult plan(const PlanningDomain& domain, const SkillLibrary& library, const PlanQuery& query, const PlannerConfig& config = {});
+
+}  // namespace lsp::planner

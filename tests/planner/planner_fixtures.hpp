@@ -1,0 +1,124 @@
+#pragma once
+// Test fixtures for the planner: a synthetic skill library whose value functions are exact low-rank
+// TTs of known smooth functions on the real skills' state grids (stand-ins until trained models exist),
+// and the paths of the domain files.
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "common/skills/skill.hpp"
+#include "common/store/model_store.hpp"
+#include "common/tt/tensor_train.hpp"
+#include "planner/core/objective.hpp"
+
+namespace lsp::planner::test {
+
+inline std::string domains_dir() { return LSP_DOMAINS_DIR; }
+
+/// T(i) = sum_k f_k(i_k) as an exact rank-2 TT (the rank-2 "sum" form).
+inline tt::TensorTrain sum_tt(const std::vector<Eigen::VectorXd>& f) {
+  const int d = static_cast<int>(f.size());
+  std::vector<Eigen::MatrixXd> cores(d);
+  std::vector<int> sizes(d);
+  for (int k = 0; k < d; ++k) {
+    const int n = static_cast<int>(f[k].size());
+    sizes[k] = n;
+    const int rl = k == 0 ? 1 : 2, rr = k == d - 1 ? 1 : 2;
+    Eigen::MatrixXd c = Eigen::MatrixXd::Zero(rl * n, rr);
+    for (int i = 0; i < n; ++i) {
+      // Row a + rl i holds G_k[a, i, :].
+      if (d == 1) {
+        c(i, 0) = f[k](i);
+      } else if (k == 0) {
+        c(i, 0) = f[k](i), c(i, 1) = 1.0;
+      } else if (k == d - 1) {
+        c(0 + 2 * i, 0) = 1.0, c(1 + 2 * i, 0) = f[k](i);
+      } else {
+        c(0 + 2 * i, 0) = 1.0, c(1 + 2 * i, 0) = f[k](i), c(1 + 2 * i, 1) = 1.0;
+      }
+    }
+    cores[k] = c;
+  }
+  return tt::TensorTrain(cores, sizes);
+}
+
+/// Synthetic value of a skill: V(s) = -sum_k (s_k / l_k)^2 with l = 0.5 m for positions and pi for
+/// angles (the Eq. 11 normalisers), the push face and gap contributing nothing; pivot:
+/// V = -((beta - beta_goal) / pi)^2 (rank 3: beta^2 - 2 beta beta_goal + beta_goal^2).
+inline store::Model synthetic_model(const std::string& skill) {
+  const auto sk = skills::make_skill(skill);
+  const tt::Grid& g = sk->state_grid();
+  store::Model m;
+  m.skill = skill;
+  if (skill == "pivot") {
+    const auto& a = g.axis(0);
+    const auto& b = g.axis(1);
+    const double s = -1.0 / (skills::kPi * skills::kPi);
+    Eigen::MatrixXd c0(a.size(), 3), c1(3 * b.size(), 1);
+    for (int i = 0; i < a.size(); ++i) c0.row(i) << s * a.node(i) * a.node(i), s * a.node(i), s;
+    for (int j = 0; j < b.size(); ++j) c1.block(3 * j, 0, 3, 1) << 1.0, -2.0 * b.node(j), b.node(j) * b.node(j);
+    m.tensors["value"] = {g, tt::TensorTrain({c0, c1}, {a.size(), b.size()})};
+    return m;
+  }
+  std::vector<Eigen::VectorXd> f;
+  for (int k = 0; k < g.dims(); ++k) {
+    const auto& ax = g.axis(k);
+    Eigen::VectorXd v = Eigen::VectorXd::Zero(ax.size());
+    const std::string& nm = ax.name();
+    const bool ignore = ax.is_categorical() || nm == "gap" || nm == "p_y";
+    const bool angle = !ignore && ax.hi() > 3.0;  // the angle axes are [-pi, pi]
+    if (!ignore)
+      for (int i = 0; i < ax.size(); ++i) v(i) = -std::pow(ax.node(i) / (angle ? skills::kPi : 0.5), 2);
+    f.push_back(v);
+  }
+  m.tensors["value"] = {g, sum_tt(f)};
+  return m;
+}
+
+inline SkillLibrary synthetic_library() {
+  SkillLibrary lib;
+  for (const std::string s : {"push", "pivot", "pull", "pick", "place"}) lib[s] = synthetic_model(s);
+  return lib;
+}
+
+}  // namespace lsp::planner::test
+
+#include <random>
+
+#include "planner/core/geometry.hpp"
+
+namespace lsp::planner::test {
+
+/// A random target of the object's full pose that needs several skills: NPM a flipped box standing
+/// away from the wall; PPM the cube held in the air, flat (edge family) or flipped (flip family);
+/// PM the block held in the air within reach. flipped selects the PPM variant.
+inline Target random_target(const DomainGeometry& g, std::mt19937_64& rng, bool flipped = true) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  auto in = [&](double lo, double hi) { return lo + (hi - lo) * u(rng); };
+  const double pi = skills::kPi;
+  Target t;
+  t.value = g.initial;
+  t.scored = {kOx, kOy, kOz, kOroll, kOpitch, kOyaw};
+  Eigen::VectorXd& v = t.value;
+  const int rep = static_cast<int>(4 * u(rng)) % 4;
+  auto flip = [&]() {
+    v(kOroll) = rep == 0 ? pi / 2 : rep == 2 ? -pi / 2 : 0.0;
+    v(kOpitch) = rep == 1 ? -pi / 2 : rep == 3 ? pi / 2 : 0.0;
+  };
+  if (g.domain == "npm") {
+    v(kOx) = in(0.35, 0.65), v(kOy) = in(-0.1, 0.15), v(kOz) = 0.06, v(kOyaw) = in(-pi, pi);
+    flip();
+  } else if (g.domain == "ppm") {
+    v(kOx) = in(0.4, 0.6), v(kOy) = in(-0.15, 0.15), v(kOz) = in(0.15, 0.3), v(kOyaw) = in(-pi, pi);
+    v(kOroll) = v(kOpitch) = 0.0;
+    if (flipped) flip();
+  } else {
+    v(kOx) = in(0.35, 0.55), v(kOy) = in(-0.2, 0.2), v(kOz) = in(0.1, 0.3), v(kOyaw) = in(-pi, pi);
+    v(kOroll) = v(kOpitch) = 0.0;
+  }
+  return t;
+}
+
+}  // namespace lsp::planner::test
