@@ -2,6 +2,7 @@
 // determinism, warm start, evaluation counting, option validation and edge cases.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <limits>
@@ -96,6 +97,33 @@ TEST_CASE("cross recovers a sum of three separable terms with rank 3", "[cross]"
   const std::vector<int> ranks = r.tt.ranks();
   for (int k = 1; k < d; ++k) CHECK(ranks[k] == 3);
   CHECK(relative_error(r.tt, n, f) < kExactTol);
+}
+
+TEST_CASE("cross grows the rank to a full-rank tensor and recovers it", "[cross]") {
+  // Random Gaussian 10^4 tensor: unfolding ranks are min(10^k, 10^(4-k)) = 10, 100, 10 almost surely.
+  std::vector<double> table(10000);
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> normal;
+  for (double& t : table) t = normal(rng);
+  const BatchFunction f = [&](const IndexBatch& idx, Eigen::Ref<Eigen::VectorXd> v) {
+    for (Eigen::Index p = 0; p < idx.rows(); ++p) v(p) = table[idx(p, 0) + 10 * (idx(p, 1) + 10 * (idx(p, 2) + 10 * idx(p, 3)))];
+  };
+  const CrossResult r = lsp::tt::cross({10, 10, 10, 10}, f);
+  REQUIRE(r.stats.converged);
+  CHECK(r.tt.ranks() == std::vector<int>{1, 10, 100, 10, 1});
+  // Full-rank interpolation is exact; the 100 x 100 pivot solve of a Gaussian matrix has condition number
+  // of order 10^2..10^3 (Edelman), so the rounding error stays below 1e3 * 100 * 1e-16 = 1e-11.
+  const std::vector<double> full = r.tt.full();  // C order: last index fastest
+  double err = 0, scale = 0;
+  for (int i0 = 0; i0 < 10; ++i0)
+    for (int i1 = 0; i1 < 10; ++i1)
+      for (int i2 = 0; i2 < 10; ++i2)
+        for (int i3 = 0; i3 < 10; ++i3) {
+          const double exact = table[i0 + 10 * (i1 + 10 * (i2 + 10 * i3))];
+          err = std::max(err, std::abs(full[((i0 * 10 + i1) * 10 + i2) * 10 + i3] - exact));
+          scale = std::max(scale, std::abs(exact));
+        }
+  CHECK(err / scale < 1e-11);
 }
 
 TEST_CASE("cross meets the tolerance on smooth functions", "[cross]") {
