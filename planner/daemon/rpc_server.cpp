@@ -287,6 +287,32 @@ void RpcServer::run(const SignalPipe* signals) {
     if (stop_requested_.exchange(false)) begin_stop("stop requested");
     auto now = SteadyClock::now();
 
+    // Sweep before polling, so that the effects of the last events (and a stop) are acted on first.
+    bool any_in_flight = false;
+    for (auto it = connections_.begin(); it != connections_.end();) {
+      Connection& c = *it->second;
+      if (!c.closing && !stopping_) dispatch_next(c, now);
+      if (!c.closing && !c.in_flight) {
+        if (c.out.empty() && c.pending.empty() && (c.read_eof || stopping_)) {
+          close_connection(c, c.read_eof ? "end of input" : "daemon stopping");
+        } else if (now - c.last_activity >= idle) {
+          close_connection(c, c.framer.buffered() > 0 ? "idle with an unfinished line" : "idle");
+        }
+      }
+      any_in_flight = any_in_flight || c.in_flight;
+      if (c.closing) {
+        it = connections_.erase(it);
+      } else {
+        ++it;
+      }
+    }
+    open_connections_ = connections_.size();
+
+    if (stopping_ && !any_in_flight) {
+      if (!flush_deadline) flush_deadline = now + std::chrono::milliseconds(config_.shutdown_flush_ms);
+      if (connections_.empty() || now >= *flush_deadline) break;
+    }
+
     fds.clear();
     polled.clear();
     fds.push_back({wake_fd_.get(), POLLIN, 0});
@@ -365,31 +391,6 @@ void RpcServer::run(const SignalPipe* signals) {
       if (re & POLLOUT) flush(c, now);
       if (re & POLLIN) read_some(c, now);
       if ((re & POLLRDHUP) && !(re & POLLIN)) c.rdhup_seen = true;  // read the rest once the request is done
-    }
-
-    bool any_in_flight = false;
-    for (auto it = connections_.begin(); it != connections_.end();) {
-      Connection& c = *it->second;
-      if (!c.closing && !stopping_) dispatch_next(c, now);
-      if (!c.closing && !c.in_flight) {
-        if (c.out.empty() && c.pending.empty() && (c.read_eof || stopping_)) {
-          close_connection(c, c.read_eof ? "end of input" : "daemon stopping");
-        } else if (now - c.last_activity >= idle) {
-          close_connection(c, c.framer.buffered() > 0 ? "idle with an unfinished line" : "idle");
-        }
-      }
-      any_in_flight = any_in_flight || c.in_flight;
-      if (c.closing) {
-        it = connections_.erase(it);
-      } else {
-        ++it;
-      }
-    }
-    open_connections_ = connections_.size();
-
-    if (stopping_ && !any_in_flight) {
-      if (!flush_deadline) flush_deadline = now + std::chrono::milliseconds(config_.shutdown_flush_ms);
-      if (connections_.empty() || now >= *flush_deadline) break;
     }
   }
 
