@@ -135,6 +135,8 @@ void check_options(const CrossOptions& o) {
   if (o.kick_rank < 1) bad("kick_rank", std::to_string(o.kick_rank), ">= 1");
   if (!(o.kick_growth >= 0 && o.kick_growth <= 4)) bad("kick_growth", std::to_string(o.kick_growth), "in [0, 4]");
   if (o.initial_rank < 1) bad("initial_rank", std::to_string(o.initial_rank), ">= 1");
+  if (o.test_points <= o.initial_rank)
+    bad("test_points", std::to_string(o.test_points), "> initial_rank = " + std::to_string(o.initial_rank) + " (the seeds leave the held-out set)");
   if (o.min_parallel_batch < 1) bad("min_parallel_batch", std::to_string(o.min_parallel_batch), ">= 1");
 }
 
@@ -414,7 +416,7 @@ void Cross::start_pivots(const CrossPivots* warm_start) {
   std::vector<Index> order(static_cast<std::size_t>(test_idx_.rows()));
   std::iota(order.begin(), order.end(), Index{0});
   std::stable_sort(order.begin(), order.end(), [&](Index a, Index b) { return std::abs(test_val_(a)) > std::abs(test_val_(b)); });
-  const Index used = std::min<Index>(opt_.initial_rank, std::max<Index>(1, test_idx_.rows() - 1));
+  const Index used = opt_.initial_rank;  // < test_points (checked)
   for (int k = 0; k < d_ - 1; ++k) {
     IndexBatch J(used, d_ - 1 - k);
     Index count = 0;
@@ -427,7 +429,7 @@ void Cross::start_pivots(const CrossPivots* warm_start) {
     right_[k] = J.topRows(count);
     right_piv_[k] = static_cast<int>(count);
   }
-  if (test_idx_.rows() > used) {
+  {
     std::vector<char> drop(static_cast<std::size_t>(test_idx_.rows()), 0);
     for (Index s = 0; s < used; ++s) drop[order[s]] = 1;
     IndexBatch idx(test_idx_.rows() - used, d_);

@@ -72,7 +72,8 @@ struct CrossOptions {
   int max_sweeps = 30;
   /// Stop after this many consecutive sweeps with estimated error < eps and unchanged ranks; >= 1.
   int converged_sweeps = 2;
-  /// Number of held-out random grid points for the error estimate (evaluated once, counted); >= 1.
+  /// Number of random grid points evaluated once (counted); initial_rank of them seed the pivots, the rest
+  /// are the held-out set of the error estimate; > initial_rank.
   int test_points = 1000;
   /// Extra pivots per bond and sweep beyond the revealed rank (rank growth and margin); >= 1.
   int kick_rank = 2;

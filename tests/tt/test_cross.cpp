@@ -270,6 +270,10 @@ TEST_CASE("cross rejects bad input with a message naming it", "[cross]") {
   o = CrossOptions{};
   o.rmax = 0;
   REQUIRE_THROWS_WITH(lsp::tt::cross({5, 5}, f, o), Catch::Contains("CrossOptions.rmax"));
+  o = CrossOptions{};
+  o.test_points = 3;
+  o.initial_rank = 3;
+  REQUIRE_THROWS_WITH(lsp::tt::cross({5, 5}, f, o), Catch::Contains("CrossOptions.test_points = 3") && Catch::Contains("> initial_rank = 3"));
   REQUIRE_THROWS_WITH(lsp::tt::cross({5, 0}, f), Catch::Contains("sizes[1] = 0"));
   lsp::tt::CrossPivots bad;
   bad.right = {IndexBatch::Constant(1, 1, 7)};

@@ -184,7 +184,7 @@ void add_tt_bench(CLI::App& app) {
   sub->add_option("--kick-growth", cfg->cross.kick_growth, "extras on a bond that needs all its pivots: max(kick-rank, kick-growth * rank), in [0,4] (default: 0.25)")
       ->check(CLI::Range(0.0, 4.0));
   sub->add_option("--pivot-tol", cfg->cross.pivot_tol, "prrLU stop at residual < pivot_tol * tol * max|f|, in (0,1] (default: 0.1)")->check(CLI::Range(1e-12, 1.0));
-  sub->add_option("--test-points", cfg->cross.test_points, "held-out points of the cross's stopping rule, >= 1 (default: 1000)")->check(CLI::Range(1, 100000000));
+  sub->add_option("--test-points", cfg->cross.test_points, "random points of the cross: initial-rank seed the pivots, the rest are held out for the stopping rule, > initial-rank (default: 1000)")->check(CLI::Range(2, 100000000));
   sub->add_option("--initial-rank", cfg->cross.initial_rank, "starting right pivots per bond, >= 1 (default: 1)")->check(CLI::Range(1, 100000));
   sub->add_option("--max-sweeps", cfg->cross.max_sweeps, "sweep limit of the cross, >= 1 (default: 30)")->check(CLI::Range(1, 100000));
   sub->callback([cfg] { run(*cfg); });
