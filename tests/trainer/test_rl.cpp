@@ -1,0 +1,200 @@
+// SAC and PPO on a trivial 1-D skill: they must learn to drive the state to the origin (returns well
+// above doing nothing) and produce finite critics that rank states the right way round.
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include <catch2/catch.hpp>
+
+#include "common/policy/rollout.hpp"
+#include "common/skills/push.hpp"
+#include "common/skills/skill.hpp"
+#include "trainer/rl/continuous_actions.hpp"
+#include "trainer/rl/ppo.hpp"
+#include "trainer/rl/rl_agent.hpp"
+#include "trainer/rl/sac.hpp"
+
+namespace {
+
+using lsp::tt::PointBatch;
+
+/// x <- clip(x + u dt, -1, 1) on [-1, 1], u in [-1, 1], dt = 0.1 s; r = -|x| - 0.01 |u|; success |x| < 0.03.
+class Integrator1d final : public lsp::skills::Skill {
+ public:
+  Integrator1d() : Skill("integrator1d", 0.1, "test", 1.0) {
+    params_.add_state_axis(lsp::skills::AxisSpec::continuous("x", "m", "test", -1.0, 1.0, 21));
+    params_.add_action_axis(lsp::skills::AxisSpec::continuous("u", "m/s", "test", -1.0, 1.0, 21));
+    finish();
+  }
+  void step(const PointBatch& x, const PointBatch& u, PointBatch& x_next) const override {
+    check_batch(x, u);
+    PointBatch out = (x + dt() * u.cwiseMax(-1.0).cwiseMin(1.0)).cwiseMax(-1.0).cwiseMin(1.0);
+    x_next = std::move(out);
+  }
+  void reward(const PointBatch& x, const PointBatch& u, Eigen::Ref<Eigen::VectorXd> r) const override {
+    check_batch(x, u);
+    r = -(x.col(0).cwiseAbs() + 0.01 * u.col(0).cwiseAbs());
+  }
+  void success(const PointBatch& x, Eigen::Ref<lsp::skills::BoolArray> ok) const override { ok = x.col(0).array().abs() < 0.03; }
+};
+
+constexpr int kHorizon = 50;
+
+/// 64 evaluation starts, uniform on [-1, 1], fixed seed.
+PointBatch eval_starts() {
+  std::mt19937_64 rng(2024);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  PointBatch x(64, 1);
+  for (int p = 0; p < x.rows(); ++p) x(p, 0) = u(rng);
+  return x;
+}
+
+double mean_return(const lsp::skills::Skill& skill, const lsp::policy::PolicyFunction& pi) {
+  lsp::policy::RolloutConfig rc;
+  rc.steps = kHorizon;
+  return lsp::policy::rollout(skill, pi, eval_starts(), rc).discounted_return.mean();
+}
+
+/// Returns of doing nothing (u = 0) and of the optimal policy (full speed to the origin, then hold):
+/// the whole gap control can close.
+std::pair<double, double> reference_returns(const lsp::skills::Skill& skill) {
+  const lsp::policy::PolicyFunction zero = [](const PointBatch& x, PointBatch& u) { u = PointBatch::Zero(x.rows(), 1); };
+  const lsp::policy::PolicyFunction best = [](const PointBatch& x, PointBatch& u) {
+    u = (-x / 0.1).cwiseMax(-1.0).cwiseMin(1.0);
+  };
+  return {mean_return(skill, zero), mean_return(skill, best)};
+}
+
+/// The critic must be finite on the whole box and rank the origin above the far ends: from x = 0 the
+/// optimal return is 0, from |x| = 0.9 it is at most -(0.9 + 0.8 + ... + 0.1) 0.99^8 < -4.1 (nine steps
+/// at full speed), and a policy that closes half the gap to the optimum keeps that order by a wide margin.
+void check_critic(const lsp::trainer::RlAgent& agent) {
+  PointBatch x(101, 1);
+  for (int i = 0; i < 101; ++i) x(i, 0) = -1.0 + 0.02 * i;
+  const Eigen::VectorXd v = agent.value(x);
+  REQUIRE(v.size() == 101);
+  REQUIRE(v.allFinite());
+  INFO("V(-0.9) " << v(5) << ", V(0) " << v(50) << ", V(0.9) " << v(95));
+  CHECK(v(50) > v(5));
+  CHECK(v(50) > v(95));
+}
+
+// Margin: the trained deterministic policy must close at least half the gap between doing nothing
+// (R0 ~ -0.5 * sum_{t<50} 0.99^t ~ -19.8) and the optimum (R* ~ -3). A policy that has not learned the
+// sign of the control stays near R0 or below it (pushing away from 0 costs more than doing nothing), so
+// the half-way mark separates "learned" from "not learned" with a margin of ~8 reward units, far above
+// the spread from network initialisation.
+bool closes_half_the_gap(double r, double r0, double r_best) { return r >= r0 + 0.5 * (r_best - r0); }
+
+}  // namespace
+
+TEST_CASE("ContinuousActions exposes the continuous push actions and keeps the face", "[rl]") {
+  const lsp::skills::PushSkill push;
+  const lsp::trainer::ContinuousActions ca(push);
+  REQUIRE(ca.dims() == 2);
+  REQUIRE(ca.full_dims() == 3);
+  CHECK(ca.column(0) == lsp::skills::PushSkill::kVn);
+  CHECK(ca.column(1) == lsp::skills::PushSkill::kVt);
+  CHECK(ca.lo()(0) == push.action_grid().axis(0).lo());
+  CHECK(ca.hi()(1) == push.action_grid().axis(1).hi());
+  PointBatch x = PointBatch::Zero(4, 6), u(4, 2), full;
+  for (int p = 0; p < 4; ++p) {
+    x(p, lsp::skills::PushSkill::kFace) = p;
+    u(p, 0) = 0.01 * p;
+    u(p, 1) = -0.02 * p;
+  }
+  ca.expand(x, u, full);
+  REQUIRE(full.rows() == 4);
+  REQUIRE(full.cols() == 3);
+  for (int p = 0; p < 4; ++p) {
+    CHECK(full(p, lsp::skills::PushSkill::kVn) == u(p, 0));
+    CHECK(full(p, lsp::skills::PushSkill::kVt) == u(p, 1));
+    CHECK(full(p, lsp::skills::PushSkill::kNextFace) == p);  // f_n = f_c: no face switch
+  }
+  REQUIRE_THROWS_WITH(ca.expand(x, PointBatch::Zero(4, 3), full), Catch::Contains("expected N x 6 and N x 2"));
+}
+
+TEST_CASE("RL configs are validated with the field, value and range", "[rl]") {
+  const Integrator1d skill;
+  lsp::trainer::SacConfig sac;
+  sac.tau = 0.0;
+  REQUIRE_THROWS_WITH(lsp::trainer::train_sac(skill, sac), Catch::Contains("SacConfig.tau") && Catch::Contains("(0, 1]"));
+  lsp::trainer::PpoConfig ppo;
+  ppo.envs = 0;
+  REQUIRE_THROWS_WITH(lsp::trainer::train_ppo(skill, ppo), Catch::Contains("envs = 0") && Catch::Contains("[1, 65536]"));
+  REQUIRE_THROWS_WITH(lsp::trainer::sac_profile("fast"), Catch::Contains("'fast'") && Catch::Contains("quick, paper"));
+  REQUIRE_THROWS_WITH(lsp::trainer::RlAgent().value(PointBatch::Zero(1, 1)), Catch::Contains("before training"));
+}
+
+TEST_CASE("SAC learns the 1-D integrator in a few thousand steps", "[rl]") {
+  const Integrator1d skill;
+  const auto [r0, r_best] = reference_returns(skill);
+  lsp::trainer::SacConfig c;
+  c.envs = 8;
+  c.horizon = kHorizon;
+  c.batch_size = 128;
+  c.learning_starts = 400;
+  c.replay_ratio = 0.5;
+  c.seed = 3;
+
+  // The same seed with no gradient step: the untrained network.
+  lsp::trainer::SacConfig c0 = c;
+  c0.env_steps = c.envs;
+  const lsp::trainer::RlAgent untrained = lsp::trainer::train_sac(skill, c0);
+  REQUIRE(untrained.stats().gradient_steps == 0);
+  const double r_untrained = mean_return(skill, untrained.policy_function());
+
+  c.env_steps = 4000;
+  const lsp::trainer::RlAgent agent = lsp::trainer::train_sac(skill, c);
+  CHECK(agent.stats().env_steps == 4000);
+  CHECK(agent.stats().gradient_steps > 1000);
+  CHECK(std::isfinite(agent.stats().final_exploration));
+  const double r = mean_return(skill, agent.policy_function());
+  INFO("R0 " << r0 << ", R* " << r_best << ", untrained " << r_untrained << ", trained " << r);
+  CHECK(r > r_untrained);
+  CHECK(closes_half_the_gap(r, r0, r_best));
+  check_critic(agent);
+}
+
+TEST_CASE("PPO learns the 1-D integrator in 40k steps", "[rl]") {
+  const Integrator1d skill;
+  const auto [r0, r_best] = reference_returns(skill);
+  // On-policy PPO needs ~10x SAC's transitions here: its critic only sees the current batch, in which
+  // states far from the origin are rare (each episode passes them once), so at 8k steps its value was
+  // still nearly linear in x; at 40k it ranks the states (and its returns were already near-optimal).
+  lsp::trainer::PpoConfig c;
+  c.envs = 8;
+  c.horizon = kHorizon;
+  c.rollout_steps = 50;
+  c.minibatch = 100;
+  c.env_steps = 40000;
+  c.seed = 3;
+  const lsp::trainer::RlAgent agent = lsp::trainer::train_ppo(skill, c);
+  CHECK(agent.stats().env_steps == 40000);
+  REQUIRE(agent.stats().episode_returns.size() == 100);
+  const double r = mean_return(skill, agent.policy_function());
+  INFO("R0 " << r0 << ", R* " << r_best << ", trained " << r << ", first / last training episodes "
+             << agent.stats().episode_returns.front() << " / " << agent.stats().episode_returns.back());
+  CHECK(closes_half_the_gap(r, r0, r_best));
+  check_critic(agent);
+}
+
+TEST_CASE("SAC runs are reproducible for a seed", "[rl]") {
+  const Integrator1d skill;
+  lsp::trainer::SacConfig c;
+  c.envs = 4;
+  c.horizon = 20;
+  c.batch_size = 32;
+  c.learning_starts = 100;
+  c.env_steps = 300;
+  c.replay_ratio = 0.5;
+  c.seed = 11;
+  const lsp::trainer::RlAgent a = lsp::trainer::train_sac(skill, c);
+  const lsp::trainer::RlAgent b = lsp::trainer::train_sac(skill, c);
+  const PointBatch x = eval_starts();
+  PointBatch ua, ub;
+  a.act(x, ua);
+  b.act(x, ub);
+  CHECK(ua == ub);
+  CHECK(a.value(x) == b.value(x));
+}

@@ -1,0 +1,95 @@
+#pragma once
+// Internal to lsp_rl (includes libtorch): the networks of an RlAgent, the state encoding they read and
+// the action scaling they write. Not installed, not included by any public header.
+
+#include <cmath>
+#include <memory>
+#include <vector>
+
+#include <torch/torch.h>
+
+#include "trainer/rl/continuous_actions.hpp"
+#include "trainer/rl/rl_agent.hpp"
+
+namespace lsp::trainer::detail {
+
+/// Network input of a state: continuous axes scaled to [-1, 1] over their box, categorical axes
+/// one-hot (a face index is a label, not a magnitude).
+class StateEncoder {
+ public:
+  StateEncoder() = default;
+  explicit StateEncoder(const tt::Grid& grid);
+  int features() const { return features_; }
+  /// out: rows x features(), row-major floats (caller-owned).
+  void encode(const tt::PointBatch& x, float* out) const;
+  /// A new (N, features) float tensor.
+  torch::Tensor encode(const tt::PointBatch& x) const;
+
+ private:
+  tt::Grid grid_;
+  int features_ = 0;
+};
+
+/// Linear layers in -> hidden -> hidden -> out with tanh or ReLU between them.
+torch::nn::Sequential mlp(int in, int hidden, int out, bool tanh_activation);
+
+/// Orthogonal weights with the given gain, zero biases, for every Linear in the net (Stable-Baselines3's
+/// PPO initialisation: sqrt(2) in hidden layers, 0.01 for the policy head, 1 for the value head).
+void orthogonal_init(torch::nn::Sequential& net, double hidden_gain, double output_gain);
+
+/// SAC policy: a Gaussian over pre-squash actions z with state-dependent mean and log std, a = tanh(z).
+struct SacActorImpl : torch::nn::Module {
+  SacActorImpl(int features, int hidden, int actions);
+  /// Reparameterised sample a = tanh(mu + sigma eps) in (-1, 1)^A and its log-density log pi(a|s) (N).
+  std::pair<torch::Tensor, torch::Tensor> sample(const torch::Tensor& s);
+  /// tanh(mu(s)).
+  torch::Tensor mean_action(const torch::Tensor& s);
+
+  torch::nn::Sequential trunk{nullptr};
+  torch::nn::Linear mean{nullptr}, log_std{nullptr};
+};
+TORCH_MODULE(SacActor);
+
+/// PPO policy: N(mu(s), diag(exp(2 log_std))) over actions in [-1, 1] units (clipped by the simulator side).
+struct PpoActorImpl : torch::nn::Module {
+  PpoActorImpl(int features, int hidden, int actions, double initial_log_std);
+  torch::Tensor forward(const torch::Tensor& s) { return mean->forward(s); }
+  /// log N(a; mu, sigma) summed over action dimensions (N), for the given means.
+  torch::Tensor log_prob(const torch::Tensor& mu, const torch::Tensor& a) const;
+  /// Entropy of the Gaussian (same for every state), a scalar.
+  torch::Tensor entropy() const;
+
+  torch::nn::Sequential mean{nullptr};
+  torch::Tensor log_std;
+};
+TORCH_MODULE(PpoActor);
+
+inline constexpr double kLogSqrt2Pi = 0.91893853320467274178;  // log(sqrt(2 pi))
+
+}  // namespace lsp::trainer::detail
+
+namespace lsp::trainer {
+
+struct RlAgent::Impl {
+  Kind kind = Kind::sac;
+  detail::StateEncoder encoder;
+  ContinuousActions actions;
+  /// u = mid + half * a maps network actions a in [-1, 1] to the continuous action box.
+  Eigen::RowVectorXd action_mid, action_half;
+  double reward_scale = 1.0;
+  detail::SacActor sac_actor{nullptr};
+  torch::nn::Sequential q1{nullptr}, q2{nullptr};
+  detail::PpoActor ppo_actor{nullptr};
+  torch::nn::Sequential critic{nullptr};
+  RlTrainStats stats;
+
+  Impl(Kind k, const skills::Skill& skill, double reward_scale);
+  /// Deterministic network action in [-1, 1] units, (N, A).
+  torch::Tensor mean_action(const torch::Tensor& features) const;
+  /// Critic value in learning units (scaled rewards), (N).
+  torch::Tensor critic_value(const torch::Tensor& features) const;
+  /// Network actions a (N, A) in [-1, 1] units -> full skill actions (N x action dims).
+  void to_skill_actions(const tt::PointBatch& x, const torch::Tensor& a, tt::PointBatch& cont, tt::PointBatch& full) const;
+};
+
+}  // namespace lsp::trainer

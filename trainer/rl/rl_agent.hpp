@@ -1,0 +1,103 @@
+#pragma once
+// RlAgent: a trained SAC or PPO baseline on a skill: a deterministic policy (the mean action) and a
+// critic V, both batched, plus what training cost. The networks (libtorch) sit behind a pimpl so that
+// only lsp_rl's own .cpp files include torch.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "common/policy/tt_policy.hpp"
+#include "common/skills/skill.hpp"
+#include "common/tt/grid.hpp"
+#include "trainer/ttpi/metrics.hpp"
+
+namespace lsp::trainer {
+
+/// Settings shared by SAC and PPO. The discount is the skill's gamma() (0.99, paper Sec. V-A), so the
+/// critics estimate the same discounted return Rc that Table I compares against.
+struct RlRunConfig {
+  /// Training budget: environment transitions summed over the parallel episodes; [1, 1e10].
+  std::int64_t env_steps = 20000;
+  /// Episodes simulated in parallel through one batched Skill::step call per time step; [1, 65536].
+  int envs = 16;
+  /// Episode length in steps; episodes start at uniform random states of the whole state box and are
+  /// truncated (not terminated) at the horizon, so the critics bootstrap there; [1, 1e8].
+  int horizon = 250;
+  /// Width of each of the two hidden layers of every network (paper: MLP 32 x 32); [1, 4096].
+  int hidden = 32;
+  /// Adam learning rate of every network (paper: 1e-3); (0, 1].
+  double learning_rate = 1e-3;
+  /// Rewards are multiplied by this for learning; critics are reported back in reward units; (0, 1e6].
+  double reward_scale = 1.0;
+  /// Seed of torch::manual_seed (network initialisation, action noise) and of the std::mt19937_64 that
+  /// draws start states, replay samples and minibatches.
+  std::uint64_t seed = 1;
+  /// torch::set_num_threads during training (intra-op threads; process-wide in libtorch); [1, 256].
+  int threads = 1;
+};
+
+/// What training did and cost.
+struct RlTrainStats {
+  /// Wall time of train_sac / train_ppo, s.
+  double train_seconds = 0.0;
+  /// Environment transitions simulated.
+  std::int64_t env_steps = 0;
+  /// Gradient steps taken (SAC: critic/actor/temperature updates; PPO: minibatch updates).
+  std::int64_t gradient_steps = 0;
+  /// Mean discounted return (reward units) of each batch of `envs` training episodes, in order.
+  /// Episodes cut short by the budget are not included.
+  std::vector<double> episode_returns;
+  /// SAC: final entropy temperature alpha; PPO: final mean policy standard deviation (in [-1, 1] units).
+  double final_exploration = 0.0;
+};
+
+class RlAgent {
+ public:
+  enum class Kind { sac, ppo };
+  struct Impl;
+
+  RlAgent();
+  explicit RlAgent(std::unique_ptr<Impl> impl);
+  ~RlAgent();
+  RlAgent(RlAgent&&) noexcept;
+  RlAgent& operator=(RlAgent&&) noexcept;
+  RlAgent(const RlAgent&) = delete;
+  RlAgent& operator=(const RlAgent&) = delete;
+
+  /// False for a default-constructed agent.
+  bool trained() const { return impl_ != nullptr; }
+  Kind kind() const;
+  /// "sac" or "ppo".
+  std::string name() const;
+
+  /// Deterministic actions (the policy's mean, squashed or clipped into the action box) at states
+  /// x (N x state dims), as full skill actions (N x action dims, categorical columns fixed as
+  /// ContinuousActions does). Thread-safe (const, no gradients recorded).
+  void act(const tt::PointBatch& x, tt::PointBatch& u) const;
+  /// Critic value at x, reward units (sum of gamma^t r). SAC: V(s) = min(Q1, Q2)(s, mu(s)) at the
+  /// deterministic action mu(s) that act() returns (the policy that is rolled out in Table I), without
+  /// the entropy term; PPO: the learned state-value network. Thread-safe.
+  Eigen::VectorXd value(const tt::PointBatch& x) const;
+  /// act() as a PolicyFunction; it refers to this agent's networks: keep the agent (or the agent it is
+  /// moved into) alive while the function is used.
+  policy::PolicyFunction policy_function() const;
+
+  const RlTrainStats& stats() const;
+
+ private:
+  const Impl& impl() const;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Table I metrics of an agent, computed exactly as trainer::evaluate does for TTPI (same starts and
+/// pairs for the same config.seed, same rollouts), with agent.value() as V.
+EvalResult evaluate_agent(const skills::Skill& skill, const RlAgent& agent, const EvalConfig& config);
+
+/// Throws std::invalid_argument naming the field, the bad value and the allowed range.
+void validate(const RlRunConfig& config);
+
+}  // namespace lsp::trainer
