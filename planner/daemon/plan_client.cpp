@@ -80,7 +80,9 @@ nlohmann::json call_daemon(const ClientOptions& options, const std::string& meth
 
 void print_table(std::ostream& out, const std::vector<std::string>& header,
                  const std::vector<std::vector<std::string>>& rows) {
-  std::vector<std::size_t> width(header.size(), 0);
+  std::size_t columns = header.size();
+  for (const auto& row : rows) columns = std::max(columns, row.size());
+  std::vector<std::size_t> width(columns, 0);
   for (std::size_t c = 0; c < header.size(); ++c) width[c] = header[c].size();
   for (const auto& row : rows)
     for (std::size_t c = 0; c < row.size() && c < width.size(); ++c) width[c] = std::max(width[c], row[c].size());
@@ -92,7 +94,7 @@ void print_table(std::ostream& out, const std::vector<std::string>& header,
     }
     out << text << "\n";
   };
-  line(header);
+  if (!header.empty()) line(header);
   for (const auto& row : rows) line(row);
 }
 
@@ -118,7 +120,7 @@ int run_status(const ClientOptions& options, std::ostream& out, std::ostream& er
         {"reloads", r.at("reloads").at("ok").dump() + " ok, " + r.at("reloads").at("failed").dump() + " failed"},
         {"methods", methods.empty() ? "-" : methods},
         {"pid", r.at("pid").dump()}};
-    print_table(out, {"daemon", ""}, rows);
+    print_table(out, {}, rows);
     return exit_code::ok;
   });
 }

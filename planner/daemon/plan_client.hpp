@@ -44,7 +44,8 @@ class ClientFailure : public std::runtime_error {
 nlohmann::json call_daemon(const ClientOptions& options, const std::string& method,
                            const nlohmann::json& params = nlohmann::json::object());
 
-/// Rows printed under a header with every column padded to its widest cell (two spaces between).
+/// Rows printed under a header (none if `header` is empty) with every column padded to its widest cell
+/// (two spaces between).
 void print_table(std::ostream& out, const std::vector<std::string>& header,
                  const std::vector<std::vector<std::string>>& rows);
 

@@ -82,7 +82,10 @@ nlohmann::json RpcClient::call(const std::string& method, const nlohmann::json& 
     const std::string line = read_line();
     nlohmann::json response = nlohmann::json::parse(line, nullptr, false);
     if (response.is_discarded()) throw TransportError("the daemon sent a line that is not JSON");
-    if (response.is_object() && response.contains("id") && response["id"] == id) return response;
+    if (!response.is_object()) continue;
+    if (response.contains("id") && response["id"] == id) return response;
+    // An error with id null is about the connection itself (server busy, a line it could not read).
+    if (response.contains("error") && response.value("id", nlohmann::json()).is_null()) return response;
     // Responses to earlier requests of this connection (e.g. ones that timed out) are skipped.
   }
 }

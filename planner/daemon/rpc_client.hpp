@@ -30,7 +30,8 @@ class RpcClient {
   /// Next line from the daemon without its newline; throws TransportError on timeout or end of stream.
   std::string read_line();
   /// Sends a request with a fresh integer id and returns the whole response object (result or error)
-  /// whose id matches; throws TransportError if none arrives or it is not JSON.
+  /// whose id matches, or an error about the connection itself (id null, e.g. server busy); throws
+  /// TransportError if none arrives or it is not JSON.
   nlohmann::json call(const std::string& method, const nlohmann::json& params = nlohmann::json::object());
 
   int fd() const { return fd_.get(); }

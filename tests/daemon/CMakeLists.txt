@@ -9,4 +9,8 @@ if(TARGET lsp-plannerd AND TARGET lsp-plan)
   target_compile_definitions(test_daemon_integration PRIVATE
     LSP_PLANNERD_PATH="$<TARGET_FILE:lsp-plannerd>" LSP_PLAN_PATH="$<TARGET_FILE:lsp-plan>")
   add_dependencies(test_daemon_integration lsp-plannerd lsp-plan)
+  if(TARGET lsp_store)
+    target_link_libraries(test_daemon_integration PRIVATE lsp_store)
+    target_compile_definitions(test_daemon_integration PRIVATE LSP_TEST_HAVE_STORE=1)
+  endif()
 endif()

@@ -1,6 +1,9 @@
 // Dispatch and error mapping without sockets: every malformed request gets its JSON-RPC error code.
 #include <atomic>
 #include <chrono>
+#include <optional>
+#include <random>
+#include <set>
 #include <stdexcept>
 
 #include <catch2/catch.hpp>
@@ -234,4 +237,47 @@ TEST_CASE("a snapshot taken before a swap stays valid and unchanged", "[daemon][
   s.set(std::make_shared<const int>(2));
   CHECK(*before == 1);
   CHECK(*s.get() == 2);
+}
+
+TEST_CASE("random and mutated lines always get a well-formed reply or none, never an exception",
+          "[daemon][dispatch][fuzz]") {
+  Fixture f;
+  const std::vector<std::string> seeds{
+      R"({"jsonrpc":"2.0","id":1,"method":"echo","params":{"a":[1,2,{"b":null}]}})",
+      R"({"jsonrpc":"2.0","id":"x","method":"typed","params":{"n":3,"x":0.25,"deadline_ms":100}})",
+      R"([{"jsonrpc":"2.0","id":1,"method":"echo"},{"jsonrpc":"2.0","method":"bug"}])",
+  };
+  const std::string alphabet = "{}[]\":,0123456789.-eE truefalsnul\\\x01\xff";
+  std::mt19937_64 rng(20240611);
+  const std::set<int> codes{rpc_code::parse_error,    rpc_code::invalid_request,   rpc_code::method_not_found,
+                            rpc_code::invalid_params, rpc_code::internal_error,    rpc_code::deadline_exceeded,
+                            rpc_code::cancelled};
+  const auto well_formed = [&](const json& r) {
+    if (!r.is_object() || r.value("jsonrpc", "") != "2.0" || !r.contains("id")) return false;
+    if (r.contains("result")) return !r.contains("error");
+    return r.contains("error") && r["error"].at("code").is_number_integer() && codes.count(r["error"]["code"].get<int>()) &&
+           r["error"].at("message").is_string();
+  };
+  for (int trial = 0; trial < 3000; ++trial) {
+    std::string line = seeds[rng() % seeds.size()];
+    const int edits = 1 + static_cast<int>(rng() % 6);
+    for (int e = 0; e < edits && !line.empty(); ++e) {
+      const std::size_t at = rng() % line.size();
+      switch (rng() % 3) {
+        case 0: line[at] = alphabet[rng() % alphabet.size()]; break;
+        case 1: line.erase(at, 1 + rng() % 8); break;
+        default: line.insert(at, 1, alphabet[rng() % alphabet.size()]); break;
+      }
+    }
+    INFO(line);
+    std::optional<std::string> out;
+    REQUIRE_NOTHROW(out = f.d.handle_line(line, SteadyClock::now(), &f.cancelled));
+    if (!out) continue;
+    const json r = json::parse(*out);
+    if (r.is_array()) {
+      for (const auto& x : r) CHECK(well_formed(x));
+    } else {
+      CHECK(well_formed(r));
+    }
+  }
 }

@@ -379,3 +379,48 @@ TEST_CASE("lsp-plan exit codes and output", "[daemon][integration]") {
   CHECK(run_plan(dir, {"status", "--socket", dir.file("nobody.sock")}, "", nullptr, &err) == 3);
   CHECK_THAT(err, Catch::Contains("cannot connect"));
 }
+
+#if LSP_TEST_HAVE_STORE
+#include "common/store/model_store.hpp"
+
+TEST_CASE("skills serves the store's models; a corrupt model fails reload and start", "[daemon][integration]") {
+  TempDir dir;
+  const std::string store = dir.file("store");
+  std::filesystem::create_directories(store);
+  lsp::store::Model model;
+  model.skill = "push";
+  const lsp::tt::Grid grid({lsp::tt::Axis::continuous("x", -1.0, 1.0, 5), lsp::tt::Axis::categorical("face", {0, 1, 2, 3})});
+  model.tensors["value"] = {grid, lsp::tt::TensorTrain::constant({5, 4}, 1.0)};
+  model.metadata = {{"metrics", {{"success_rate", 0.96}}}, {"dt", 0.01}};
+  lsp::store::save_model(lsp::store::model_path(store, "push"), model);
+
+  Daemon d(dir, dir.file("d.sock"));
+  REQUIRE(d.start());
+  Connection c(d.socket());
+  const json all = c.roundtrip(request(1, "skills")).at("result");
+  REQUIRE(all.at("skills").size() == 1);
+  const json& push = all.at("skills")[0];
+  CHECK(push.at("name") == "push");
+  CHECK(push.at("metadata").at("metrics").at("success_rate") == 0.96);
+  CHECK(push.at("tensors").at("value").at("dims") == 2);
+  CHECK(push.at("tensors").at("value").at("axes")[1].at("kind") == "categorical");
+  CHECK(c.roundtrip(request(2, "skills", {{"name", "push"}})).at("result").at("skills").size() == 1);
+
+  std::string out;
+  CHECK(run_plan(dir, {"skills", "--socket", d.socket()}, "", &out) == 0);
+  CHECK_THAT(out, Catch::Contains("push") && Catch::Contains("success_rate=0.96"));
+
+  write_file(store + "/broken.h5", "this is not HDF5");
+  const json failed = c.roundtrip(request(3, "reload"));
+  CHECK(code_of(failed) == rpc_code::reload_failed);
+  CHECK_THAT(failed.at("error").at("message").get<std::string>(), Catch::Contains("broken.h5"));
+  CHECK(c.roundtrip(request(4, "skills")).at("result").at("skills").size() == 1);  // old state kept
+  d.process().signal(SIGTERM);
+  REQUIRE(d.process().wait(milliseconds(10000)) == 0);
+
+  Daemon refused(dir, dir.file("d.sock"));
+  CHECK_FALSE(refused.start());
+  CHECK(refused.process().wait(milliseconds(10000)) == 1);
+  CHECK_THAT(refused.log(), Catch::Contains("broken.h5"));
+}
+#endif

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "daemon_harness.hpp"
+#include "planner/daemon/rpc_error.hpp"
 #include "planner/daemon/rpc_server.hpp"
 #include "planner/daemon/unix_socket.hpp"
 
@@ -176,4 +177,24 @@ TEST_CASE("a second server on a live socket is refused; config is validated", "[
   config.socket_path = dir.file(std::string(120, 'x'));
   Dispatcher long_path;
   REQUIRE_THROWS_WITH(RpcServer(config, long_path), Catch::Contains("the limit is 107"));
+}
+
+TEST_CASE("connections over the limit get server_busy and are closed", "[daemon][server]") {
+  TempDir dir;
+  Dispatcher dispatcher;
+  ServerConfig config;
+  config.socket_path = dir.file("s.sock");
+  config.max_connections = 2;
+  RpcServer server(config, dispatcher);
+  std::thread loop([&] { server.run(); });
+  Connection a(config.socket_path);
+  Connection b(config.socket_path);
+  CHECK(a.roundtrip(request(1, "status")).at("result").at("connections") == 2);
+  Connection c(config.socket_path);
+  const json busy = c.read_json();
+  CHECK(busy.at("error").at("code") == rpc_code::server_busy);
+  CHECK(c.closed_by_peer_within(milliseconds(10000)));
+  CHECK(b.roundtrip(request(2, "status")).at("id") == 2);
+  server.request_stop();
+  loop.join();
 }
