@@ -176,7 +176,7 @@ void add_tt_bench(CLI::App& app) {
   sub->add_option("--nodes", cfg->nodes, "nodes n per axis to run, each >= 2 (default: 20 50)")->check(CLI::Range(2, 1000000));
   sub->add_option("--tol", cfg->tol, "cross tolerance eps: relative max error on held-out points, > 0 (default: 1e-6)")->check(CLI::PositiveNumber);
   sub->add_option("--format", cfg->format, "table format: text or csv (default: text)")->check(CLI::IsMember({"text", "csv"}));
-  sub->add_option("--threads", cfg->threads, "OpenMP threads for the black-box batches, >= 1 (default: 1)")->check(CLI::Range(1, 1024));
+  sub->add_option("--threads", cfg->threads, "OpenMP threads for the black-box batches, >= 1 (default: 1; on a busy machine also set OMP_WAIT_POLICY=passive)")->check(CLI::Range(1, 1024));
   sub->add_option("--seed", cfg->seed, "seed of the cross and of the error points (default: 0)");
   sub->add_option("--error-points", cfg->error_points, "random grid points for max_abs_err / max_rel_err, >= 1 (default: 10000)")->check(CLI::Range(1, 100000000));
   sub->add_option("--rmax", cfg->cross.rmax, "largest TT rank, >= 1 (default: 100)")->check(CLI::Range(1, 100000));
