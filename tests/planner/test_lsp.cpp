@@ -57,8 +57,53 @@ TEST_CASE("LSP finds the paper's skeleton families on random targets", "[lsp]") 
         CHECK(s.evaluation.final_error < d.geometry.success_error);
         found.insert(join(s.actions));
       }
-      WARN(name << " trial " << trial << ": best " << join(r.solutions[0].actions) << " err " << r.solutions[0].evaluation.final_error
+      INFO(name << " trial " << trial << ": best " << join(r.solutions[0].actions) << " err " << r.solutions[0].evaluation.final_error
                 << " first " << r.stats.first_solution_ms << " ms total " << ms << " ms calls " << r.stats.optimizer_calls);
     }
   }
+}
+
+TEST_CASE("the same seed gives the same plan", "[lsp]") {
+  const auto lib = test::synthetic_library();
+  const PlanningDomain d = load_planning_domain(test::domains_dir() + "/ppm");
+  std::mt19937_64 rng(3);
+  const Target t = test::random_target(d.geometry, rng, false);
+  const PlanResult a = plan(d, lib, query_for(d, t, 5)), b = plan(d, lib, query_for(d, t, 5));
+  REQUIRE(a.solutions.size() == b.solutions.size());
+  for (std::size_t i = 0; i < a.solutions.size(); ++i) {
+    CHECK(a.solutions[i].skeleton == b.solutions[i].skeleton);
+    CHECK(a.solutions[i].z == b.solutions[i].z);
+    CHECK(a.solutions[i].evaluation.objective == b.solutions[i].evaluation.objective);
+  }
+  CHECK(a.stats.iterations == b.stats.iterations);
+}
+
+TEST_CASE("STAP needs the symbolic goal and finds a feasible but not better solution", "[lsp][stap]") {
+  const auto lib = test::synthetic_library();
+  const PlanningDomain d = load_planning_domain(test::domains_dir() + "/npm");
+  std::mt19937_64 rng(21);
+  const Target t = test::random_target(d.geometry, rng);
+  PlanQuery q = query_for(d, t, 1);
+  q.mode = PlanMode::stap;
+  REQUIRE_THROWS_WITH(plan(d, lib, q), Catch::Contains("symbolic_goal"));
+  q.symbolic_goal = d.task.goal;
+  const PlanResult stap = plan(d, lib, q);
+  REQUIRE(stap.solutions.size() == 1);  // the first feasible skeleton
+  const Solution& s = stap.solutions[0];
+  CHECK(s.evaluation.final_error < d.geometry.success_error);
+  CHECK((join(s.actions) == "push_wall-pivot-pull_center" || join(s.actions) == "pull_wall-pivot-pull_center"));
+  // LSP maximises sum V_k on the same skeleton (over the same feasible subgoals); STAP minimises the
+  // configuration distance instead, so its sum V_k cannot be higher beyond the optimisers' accuracy.
+  // The accuracy: both runs end with final errors ~1e-4, i.e. objective differences ~lambda 1e-4 = 1e-2.
+  const PlanResult lsp = plan(d, lib, query_for(d, t, 1));
+  bool compared = false;
+  for (const auto& l : lsp.solutions) {
+    if (l.skeleton != s.skeleton) continue;
+    double vl = 0, vs = 0;
+    for (double v : l.evaluation.values) vl += v;
+    for (double v : s.evaluation.values) vs += v;
+    CHECK(vl >= vs - 1e-2);
+    compared = true;
+  }
+  CHECK(compared);
 }

@@ -1,0 +1,51 @@
+#pragma once
+// The plan request and result as JSON (what the daemon's `plan` method serves). Request fields:
+//   domain (string, required); initial {object[6], end_effector[6], tool[3] (PM)} (each part optional,
+//   default from geometry.json); target {object[6], end_effector[6], tool[3]} (at least one part; every
+//   given entry is scored, a null entry is not); symbolic_init [atoms] (default: the problem's init);
+//   symbolic_goal [literals]; mode "lsp" | "stap" (default: stap when symbolic_goal is given, else lsp);
+//   solutions [1, 100] = 5; max_iterations [1, 1e6] = 100; seed >= 0 = 0; deadline_ms > 0;
+//   optimizer cem-md | shooting | ttgo = cem-md; lambda >= 0 = 100; verify (bool) = false.
+// Poses are (x, y, z, roll, pitch, yaw) in m and rad, the tool (x, y, yaw).
+// Result: {solutions: [{skeleton, actions, subgoals: [{object, end_effector, tool}], values,
+//   objective, final_error, violation, verified}], stats: {iterations, optimizer_calls, screened,
+//   elapsed_ms, first_solution_ms, status}}.
+
+#include <map>
+#include <stdexcept>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "planner/core/planner.hpp"
+
+namespace lsp::planner {
+
+/// A request the caller got wrong: `field` is the JSON path of the offending entry ("target.object[2]").
+class RequestError : public std::invalid_argument {
+ public:
+  RequestError(std::string field, const std::string& what) : std::invalid_argument(field + ": " + what), field_(std::move(field)) {}
+  const std::string& field() const { return field_; }
+
+ private:
+  std::string field_;
+};
+
+/// A parsed, validated request: the domain it names and the query.
+struct ParsedRequest {
+  const PlanningDomain* domain = nullptr;
+  PlanQuery query;
+  bool verify = false;
+};
+
+/// Validates and converts a request. Throws RequestError naming the field: unknown field or domain,
+/// wrong types or vector lengths, non-finite numbers, a target or initial configuration outside the
+/// domain's workspace, unparsable or unknown symbolic atoms, out-of-range options.
+ParsedRequest parse_plan_request(const nlohmann::json& request, const std::map<std::string, PlanningDomain>& domains);
+
+/// A configuration as {object, end_effector[, tool]}.
+nlohmann::json configuration_to_json(const Eigen::VectorXd& x, const DomainGeometry& g);
+nlohmann::json solution_to_json(const Solution& s, const DomainGeometry& g);
+nlohmann::json result_to_json(const PlanResult& r, const DomainGeometry& g);
+
+}  // namespace lsp::planner
