@@ -60,9 +60,9 @@ LuPivots prrlu(MatrixXd& m, double abs_tol, int max_rank, const std::vector<Inde
   VectorXd col(m.rows());
   Eigen::RowVectorXd row(m.cols());
   std::vector<char> done(preferred.size(), 0);
+  Index i = 0, j = 0;
+  double v = m.size() ? m.cwiseAbs().maxCoeff(&i, &j) : 0.0;
   for (int s = 0; s < max_rank; ++s) {
-    Index i = 0, j = 0;
-    const double v = m.cwiseAbs().maxCoeff(&i, &j);
     if (!(v > abs_tol)) break;
     double best = -1.0;
     std::size_t best_q = 0;
@@ -87,9 +87,25 @@ LuPivots prrlu(MatrixXd& m, double abs_tol, int max_rank, const std::vector<Inde
     p.cols.push_back(j);
     col = m.col(j);
     row = m.row(i) / m(i, j);
-    m.noalias() -= col * row;
-    m.row(i).setZero();  // exact zeros so a pivot can never be chosen twice
+    col(i) = 0.0;  // row i and column j become exact zeros, so a pivot can never be chosen twice
+    row(j) = 0.0;
+    m.row(i).setZero();
     m.col(j).setZero();
+    // Rank-1 update fused with the search for the next largest residual (one pass over m).
+    v = 0.0;
+    const Index rows = m.rows();
+    for (Index c = 0; c < m.cols(); ++c) {
+      double* mc = m.col(c).data();
+      const double rc = row(c);
+      if (rc != 0.0)
+        for (Index q = 0; q < rows; ++q) mc[q] -= col(q) * rc;
+      for (Index q = 0; q < rows; ++q)
+        if (std::abs(mc[q]) > v) {
+          v = std::abs(mc[q]);
+          i = q;
+          j = c;
+        }
+    }
   }
   return p;
 }
