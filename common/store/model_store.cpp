@@ -20,11 +20,19 @@
 
 // File layout (schema version 1):
 //   /                  attributes format (string), schema_version (int64), skill (string),
-//                      metadata (string, a JSON object)
+//                      metadata (string, a JSON object), metadata_checksum (uint64)
 //   /<tensor>/         one group per TT; attribute dims (int64) = d
 //   /<tensor>/grid/axis_k   float64 [n_k] node values; attributes name (string), kind ("continuous" |
-//                      "categorical")
-//   /<tensor>/core_k   float64 [r_{k-1}, n_k, r_k], C order (last index fastest)
+//                      "categorical"), checksum (uint64)
+//   /<tensor>/core_k   float64 [r_{k-1}, n_k, r_k], C order (last index fastest); attribute checksum
+// Checksums are 64-bit FNV-1a: over the bytes of the metadata string, and over the IEEE bit patterns
+// (as uint64 words, so independent of byte order) of a dataset's values in C order. Each FNV step is
+// a bijection of the state, so any single changed byte or word always changes the checksum.
+// Written in the HDF5 1.8 object format, whose superblock and object headers carry their own
+// checksums, with fixed-length strings (inside those object headers, not in the unchecksummed global
+// heap) and contiguous datasets (their address lives in the checksummed header). HDF5's own
+// Fletcher-32 filter is not enough: a corrupted chunk address pointing at zero-filled free space
+// passes it (the Fletcher sum of zeros is zero). Readable by HDF5 >= 1.8.
 
 namespace lsp::store {
 namespace {
@@ -76,32 +84,32 @@ std::string number_string(double v) {
 
 // The serial HDF5 build keeps global state without locks, so every HDF5 call in the process made by
 // the store goes through this mutex.
-std::unique_lock<std::mutex> lock_hdf5() {
-  static std::mutex mutex;
-  std::unique_lock<std::mutex> lock(mutex);
-  static bool quiet = false;
-  if (!quiet) {
-    // Errors become exceptions with messages; HDF5 must not print its own stack traces to stderr.
-    H5::Exception::dontPrint();
-    quiet = true;
+class Hdf5Lock {
+ public:
+  Hdf5Lock() : lock_(mutex()) {
+    static bool quiet = false;
+    if (!quiet) {
+      // Errors become exceptions turned into StoreError messages; HDF5 must not print its own stack
+      // traces to stderr. (Its error stack is not walked for details either: in HDF5 1.10.8 walking
+      // the stack of a metadata checksum failure leaks internal state, and the library then reports
+      // "infinite loop closing library" at exit.)
+      H5::Exception::dontPrint();
+      quiet = true;
+    }
   }
-  return lock;
-}
+  Hdf5Lock(const Hdf5Lock&) = delete;
+  Hdf5Lock& operator=(const Hdf5Lock&) = delete;
 
-herr_t innermost_error(unsigned n, const H5E_error2_t* err, void* data) {
-  if (n == 0 && err && err->desc) *static_cast<std::string*>(data) = err->desc;
-  return 0;
-}
+ private:
+  static std::mutex& mutex() {
+    static std::mutex m;
+    return m;
+  }
+  std::lock_guard<std::mutex> lock_;
+};
 
-// The C++ exception only names the failing API call; the innermost entry of HDF5's error stack says
-// why (e.g. "truncated file: eof = ..."). Call with the HDF5 lock held, before any other HDF5 call.
-std::string hdf5_detail(const H5::Exception& e) {
-  std::string inner;
-  H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, innermost_error, &inner);
-  std::string msg = e.getDetailMsg();
-  if (!inner.empty()) msg += " (" + inner + ")";
-  return msg;
-}
+// The failing HDF5 call, e.g. "H5Fopen failed".
+std::string hdf5_detail(const H5::Exception& e) { return e.getDetailMsg(); }
 
 bool valid_name(std::string_view name, bool allow_dash) {
   if (name.empty() || name.size() > max_name_length) return false;
@@ -158,6 +166,8 @@ std::string validate_for_save(const Model& model, const std::string& prefix) {
     if (g.dims() != t.dims())
       throw StoreError(prefix + where + ": grid has " + std::to_string(g.dims()) + " dimensions but the TT has " + std::to_string(t.dims()));
     for (int k = 0; k < t.dims(); ++k) {
+      if (g.axis(k).name().find('\0') != std::string::npos)
+        throw StoreError(prefix + where + ": grid axis " + std::to_string(k) + " name contains a NUL character");
       if (g.axis(k).size() != t.size(k))
         throw StoreError(prefix + where + ": grid axis " + std::to_string(k) + " ('" + g.axis(k).name() + "') has " +
                          std::to_string(g.axis(k).size()) + " nodes but the TT has size " + std::to_string(t.size(k)));
@@ -181,7 +191,9 @@ std::string validate_for_save(const Model& model, const std::string& prefix) {
 // Writing (HDF5 lock held).
 
 void write_string_attr(H5::H5Object& obj, const char* name, const std::string& value) {
-  H5::StrType type(H5::PredType::C_S1, H5T_VARIABLE);
+  // HDF5 has no zero-length fixed strings: "" is stored as one NUL (read back as "").
+  H5::StrType type(H5::PredType::C_S1, std::max<std::size_t>(1, value.size()));
+  type.setStrpad(H5T_STR_NULLPAD);
   type.setCset(H5T_CSET_UTF8);
   H5::Attribute a = obj.createAttribute(name, type, H5::DataSpace(H5S_SCALAR));
   a.write(type, value);
@@ -192,10 +204,50 @@ void write_int_attr(H5::H5Object& obj, const char* name, long long value) {
   a.write(H5::PredType::NATIVE_LLONG, &value);
 }
 
+std::uint64_t fnv1a_bytes(const std::string& text) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (const char c : text) h = (h ^ static_cast<unsigned char>(c)) * 0x100000001b3ULL;
+  return h;
+}
+
+std::uint64_t fnv1a_words(const double* values, std::size_t n) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint64_t bits;
+    std::memcpy(&bits, values + i, sizeof bits);
+    h = (h ^ bits) * 0x100000001b3ULL;
+  }
+  return h;
+}
+
+void write_u64_attr(H5::H5Object& obj, const char* name, std::uint64_t value) {
+  H5::Attribute a = obj.createAttribute(name, H5::PredType::STD_U64LE, H5::DataSpace(H5S_SCALAR));
+  a.write(H5::PredType::NATIVE_UINT64, &value);
+}
+
+// Objects are created without modification times (HDF5 stores them by default), so the same model
+// always gives a byte-identical file.
+H5::Group create_group(const H5::Group& parent, const std::string& name) {
+  const hid_t gcpl = H5Pcreate(H5P_GROUP_CREATE);
+  if (gcpl < 0) throw H5::GroupIException("create_group", "H5Pcreate failed");
+  H5Pset_obj_track_times(gcpl, false);
+  const hid_t id = H5Gcreate2(parent.getId(), name.c_str(), H5P_DEFAULT, gcpl, H5P_DEFAULT);
+  H5Pclose(gcpl);
+  if (id < 0) throw H5::GroupIException("create_group", "H5Gcreate2 failed for '" + name + "'");
+  H5::Group g(id);  // takes its own reference
+  H5Gclose(id);
+  return g;
+}
+
 H5::DataSet write_doubles(H5::Group& g, const std::string& name, const std::vector<hsize_t>& dims, const double* data) {
   H5::DataSpace space(static_cast<int>(dims.size()), dims.data());
-  H5::DataSet ds = g.createDataSet(name, H5::PredType::IEEE_F64LE, space);
+  H5::DSetCreatPropList plist;
+  H5Pset_obj_track_times(plist.getId(), false);
+  H5::DataSet ds = g.createDataSet(name, H5::PredType::IEEE_F64LE, space, plist);
   ds.write(data, H5::PredType::NATIVE_DOUBLE);
+  hsize_t count = 1;
+  for (hsize_t n : dims) count *= n;
+  write_u64_attr(ds, "checksum", fnv1a_words(data, static_cast<std::size_t>(count)));
   return ds;
 }
 
@@ -204,12 +256,13 @@ void write_model(H5::H5File& f, const Model& model, const std::string& metadata_
   write_int_attr(f, "schema_version", schema_version);
   write_string_attr(f, "skill", model.skill);
   write_string_attr(f, "metadata", metadata_text);
+  write_u64_attr(f, "metadata_checksum", fnv1a_bytes(metadata_text));
   std::vector<double> buf;
   for (const auto& [name, named] : model.tensors) {
     const lsp::tt::TensorTrain& t = named.tt;
-    H5::Group g = f.createGroup(name);
+    H5::Group g = create_group(f, name);
     write_int_attr(g, "dims", t.dims());
-    H5::Group grid = g.createGroup("grid");
+    H5::Group grid = create_group(g, "grid");
     for (int k = 0; k < t.dims(); ++k) {
       const lsp::tt::Axis& axis = named.grid.axis(k);
       H5::DataSet ds = write_doubles(grid, "axis_" + std::to_string(k), {static_cast<hsize_t>(axis.size())}, axis.nodes().data());
@@ -308,6 +361,13 @@ class Reader {
     return v;
   }
 
+  std::uint64_t u64_attr(const H5::H5Object& obj, const std::string& where, const char* name) const {
+    H5::Attribute a = attribute(obj, where, name, H5T_INTEGER, "an integer");
+    std::uint64_t v = 0;
+    a.read(H5::PredType::NATIVE_UINT64, &v);
+    return v;
+  }
+
   // Child of g that must exist and be of the given type.
   void expect_child(const H5::Group& g, const std::string& where, const std::string& name, H5O_type_t type) const {
     const char* what = type == H5O_TYPE_GROUP ? "group" : "dataset";
@@ -354,10 +414,16 @@ class Reader {
       fail(where + " stores only " + std::to_string(stored) + " of its " + std::to_string(8 * n) + " bytes: truncated or unwritten");
     used_bytes_ += 8 * n;
     std::vector<double> v(static_cast<std::size_t>(n));
-    ds.read(v.data(), H5::PredType::NATIVE_DOUBLE);
+    const std::uint64_t expected = u64_attr(ds, where, "checksum");
+    try {
+      ds.read(v.data(), H5::PredType::NATIVE_DOUBLE);
+    } catch (const H5::Exception& e) {
+      fail(where + " data cannot be read: " + hdf5_detail(e));
+    }
     for (hsize_t i = 0; i < n; ++i)
       if (!std::isfinite(v[i]))
         fail(where + " has a non-finite value (" + number_string(v[i]) + ") at " + index_string(i, dims));
+    if (fnv1a_words(v.data(), v.size()) != expected) fail(where + " data does not match its checksum: corrupt");
     return v;
   }
 
@@ -475,6 +541,7 @@ Model read_model(Reader& r, const H5::H5File& f) {
   m.skill = r.string_attr(f, "root", "skill");
   if (!is_valid_skill_name(m.skill)) r.fail("skill name '" + m.skill + "' is invalid");
   const std::string text = r.string_attr(f, "root", "metadata");
+  if (fnv1a_bytes(text) != r.u64_attr(f, "root", "metadata_checksum")) r.fail("metadata does not match its checksum: corrupt");
   try {
     m.metadata = json::parse(text);
   } catch (const json::exception& e) {
@@ -486,9 +553,13 @@ Model read_model(Reader& r, const H5::H5File& f) {
   if (count > max_tensors) r.fail("has " + std::to_string(count) + " root members, at most " + std::to_string(max_tensors));
   for (hsize_t i = 0; i < count; ++i) {
     const std::string name = f.getObjnameByIdx(i);
-    if (f.childObjType(name) != H5O_TYPE_GROUP) r.fail("root member '" + name + "' is not a tensor group");
-    if (!is_valid_tensor_name(name)) r.fail("tensor group name '" + name + "' is invalid");
-    m.tensors.emplace(name, read_tensor(r, f.openGroup(name), name));
+    if (!is_valid_tensor_name(name)) r.fail("root member name '" + name + "' is not a valid tensor name");
+    try {
+      if (f.childObjType(name) != H5O_TYPE_GROUP) r.fail("root member '" + name + "' is not a tensor group");
+      m.tensors.emplace(name, read_tensor(r, f.openGroup(name), name));
+    } catch (const H5::Exception& e) {
+      r.fail("tensor '" + name + "' is corrupt: " + hdf5_detail(e));
+    }
   }
   return m;
 }
@@ -530,9 +601,13 @@ void save_model(const fs::path& file, const Model& model) {
   TempFile tmp;
   create_temp(tmp, dir, file, prefix);
   {
-    const auto lock = lock_hdf5();
+    const Hdf5Lock lock;
     try {
-      H5::H5File f(tmp.path.string(), H5F_ACC_TRUNC);
+      H5::FileAccPropList fapl;
+      fapl.setLibverBounds(H5F_LIBVER_V18, H5F_LIBVER_V18);
+      H5::FileCreatPropList fcpl;
+      H5Pset_obj_track_times(fcpl.getId(), false);  // for the root group
+      H5::H5File f(tmp.path.string(), H5F_ACC_TRUNC, fcpl, fapl);
       write_model(f, model, metadata_text);
       f.close();
     } catch (const H5::Exception& e) {
@@ -564,7 +639,7 @@ Model load_model(const fs::path& file, const std::vector<std::string>& required_
 
   Model m;
   {
-    const auto lock = lock_hdf5();
+    const Hdf5Lock lock;
     try {
       const htri_t is_hdf5 = H5Fis_hdf5(file.c_str());
       if (is_hdf5 < 0) fail("cannot be read (permission denied or I/O error)");

@@ -98,6 +98,19 @@ bool bit_equal(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
          std::memcmp(a.data(), b.data(), static_cast<std::size_t>(a.size()) * sizeof(double)) == 0;
 }
 
+bool same_model(const Model& a, const Model& b) {
+  if (a.skill != b.skill || a.metadata != b.metadata || a.tensors.size() != b.tensors.size()) return false;
+  for (const auto& [name, ta] : a.tensors) {
+    const auto it = b.tensors.find(name);
+    if (it == b.tensors.end() || !(ta.grid == it->second.grid) || ta.tt.sizes() != it->second.tt.sizes() ||
+        ta.tt.ranks() != it->second.tt.ranks())
+      return false;
+    for (int k = 0; k < ta.tt.dims(); ++k)
+      if (!bit_equal(ta.tt.core(k), it->second.tt.core(k))) return false;
+  }
+  return true;
+}
+
 void require_same(const Model& a, const Model& b) {
   REQUIRE(a.skill == b.skill);
   REQUIRE(a.metadata == b.metadata);
@@ -151,14 +164,50 @@ void replace_string_attr(H5::H5Object& obj, const char* name, const std::string&
   write_string_attr(obj, name, value);
 }
 
-// Replaces a dataset by a float64 one of the given shape filled with value.
+// The store's checksums (64-bit FNV-1a), restated here as the file format defines them, so that
+// tests can make files that are corrupt in one specific way only.
+std::uint64_t fnv1a_bytes(const std::string& text) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (const char c : text) h = (h ^ static_cast<unsigned char>(c)) * 0x100000001b3ULL;
+  return h;
+}
+
+std::uint64_t fnv1a_words(const std::vector<double>& values) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (const double v : values) {
+    std::uint64_t bits;
+    std::memcpy(&bits, &v, sizeof bits);
+    h = (h ^ bits) * 0x100000001b3ULL;
+  }
+  return h;
+}
+
+void replace_u64_attr(H5::H5Object& obj, const char* name, std::uint64_t value) {
+  if (obj.attrExists(name)) obj.removeAttr(name);
+  H5::Attribute a = obj.createAttribute(name, H5::PredType::STD_U64LE, H5::DataSpace(H5S_SCALAR));
+  a.write(H5::PredType::NATIVE_UINT64, &value);
+}
+
+// New values for an existing dataset, with a matching checksum.
+void set_values(H5::DataSet& ds, const std::vector<double>& values) {
+  ds.write(values.data(), H5::PredType::NATIVE_DOUBLE);
+  replace_u64_attr(ds, "checksum", fnv1a_words(values));
+}
+
+// New metadata text with a matching checksum.
+void set_metadata(H5::H5File& f, const std::string& text) {
+  replace_string_attr(f, "metadata", text);
+  replace_u64_attr(f, "metadata_checksum", fnv1a_bytes(text));
+}
+
+// Replaces a dataset by a float64 one of the given shape filled with value (with its checksum).
 void replace_dataset(H5::H5File& f, const std::string& path, const std::vector<hsize_t>& dims, double value) {
   f.unlink(path);
   hsize_t count = 1;
   for (hsize_t n : dims) count *= n;
   std::vector<double> data(count, value);
   H5::DataSet ds = f.createDataSet(path, H5::PredType::IEEE_F64LE, H5::DataSpace(static_cast<int>(dims.size()), dims.data()));
-  ds.write(data.data(), H5::PredType::NATIVE_DOUBLE);
+  set_values(ds, data);
 }
 
 // A chunked dataset whose header claims the given (huge) shape but that stores nothing: HDF5 only
@@ -206,6 +255,11 @@ TEST_CASE("store: round trip is bit-exact", "[store]") {
 
   const Model by_skill = lsp::store::load_skill(dir.path(), "push");
   require_same(m, by_skill);
+  // The same model gives the same bytes (no timestamps in the file).
+  const fs::path again = dir / "again.h5";
+  lsp::store::save_model(again, m);
+  REQUIRE(read_bytes(again) == read_bytes(file));
+  fs::remove(again);
   // Only the model file is left: no temp files.
   REQUIRE(dir_entries(dir.path()) == std::set<std::string>{"push.h5"});
 }
@@ -301,12 +355,22 @@ TEST_CASE("store: corrupt model files give clear errors", "[store]") {
   }
   SECTION("metadata that is not JSON") {
     fresh();
-    edit_file(file, [](H5::H5File& h) { replace_string_attr(h, "metadata", "{\"dt\": 0.1,"); });
+    edit_file(file, [](H5::H5File& h) { set_metadata(h, "{\"dt\": 0.1,"); });
     REQUIRE_THROWS_WITH(lsp::store::load_model(file), Contains(f + "metadata is not valid JSON"));
+  }
+  SECTION("metadata that does not match its checksum") {
+    fresh();
+    edit_file(file, [](H5::H5File& h) { replace_string_attr(h, "metadata", "{\"dt\":0.2}"); });
+    REQUIRE_THROWS_WITH(lsp::store::load_model(file), Contains(f + "metadata does not match its checksum: corrupt"));
+  }
+  SECTION("core without a checksum") {
+    fresh();
+    edit_file(file, [](H5::H5File& h) { h.openDataSet("value/core_2").removeAttr("checksum"); });
+    REQUIRE_THROWS_WITH(lsp::store::load_model(file), Contains(f + "tensor 'value' core_2 has no attribute 'checksum'"));
   }
   SECTION("metadata that is not an object") {
     fresh();
-    edit_file(file, [](H5::H5File& h) { replace_string_attr(h, "metadata", "[1, 2]"); });
+    edit_file(file, [](H5::H5File& h) { set_metadata(h, "[1, 2]"); });
     REQUIRE_THROWS_WITH(lsp::store::load_model(file), Contains(f + "metadata is a JSON array, expected an object"));
   }
   SECTION("missing dataset") {
@@ -378,7 +442,7 @@ TEST_CASE("store: corrupt model files give clear errors", "[store]") {
       std::vector<double> exact(6);
       const Axis a = Axis::continuous("x", -0.5, 0.5, 6);
       for (int i = 0; i < 6; ++i) exact[i] = a.node(i);
-      ds.write(exact.data(), H5::PredType::NATIVE_DOUBLE);
+      set_values(ds, exact);
       write_string_attr(ds, "name", "x");
       write_string_attr(ds, "kind", "continuous");
     });
@@ -389,8 +453,7 @@ TEST_CASE("store: corrupt model files give clear errors", "[store]") {
     fresh();
     edit_file(file, [](H5::H5File& h) {
       H5::DataSet ds = h.openDataSet("value/grid/axis_0");
-      const std::vector<double> nodes{-0.5, -0.2, 0.0, 0.25, 0.5};
-      ds.write(nodes.data(), H5::PredType::NATIVE_DOUBLE);
+      set_values(ds, {-0.5, -0.2, 0.0, 0.25, 0.5});
     });
     REQUIRE_THROWS_WITH(lsp::store::load_model(file), Contains(f + "tensor 'value' grid axis 0 is continuous but its nodes are not uniform"));
   }
@@ -398,8 +461,7 @@ TEST_CASE("store: corrupt model files give clear errors", "[store]") {
     fresh();
     edit_file(file, [](H5::H5File& h) {
       H5::DataSet ds = h.openDataSet("value/grid/axis_1");
-      const std::vector<double> values{0, 1, 1, 3};
-      ds.write(values.data(), H5::PredType::NATIVE_DOUBLE);
+      set_values(ds, {0, 1, 1, 3});
     });
     REQUIRE_THROWS_WITH(lsp::store::load_model(file), Contains(f + "tensor 'value' grid axis 1") && Contains("distinct"));
   }
@@ -592,4 +654,71 @@ TEST_CASE("store: concurrent loads and saves from several threads", "[store]") {
   }
   REQUIRE(lsp::store::list_models(dir.path()) == std::vector<std::string>{"push", "skill0", "skill1", "skill2", "skill3"});
   REQUIRE(dir_entries(dir.path()).size() == 5);  // no temp files left
+}
+
+TEST_CASE("store: large metadata round trips", "[store]") {
+  TempDir dir;
+  Model m = make_model();
+  // Larger than the 64 KiB an HDF5 object header message can hold.
+  std::string big(300000, 'a');
+  for (std::size_t i = 0; i < big.size(); i += 7) big[i] = static_cast<char>('a' + i % 26);
+  m.metadata["curve"] = big;
+  m.metadata["empty"] = "";
+  lsp::store::save_model(dir / "push.h5", m);
+  require_same(m, lsp::store::load_model(dir / "push.h5"));
+}
+
+TEST_CASE("store: a flipped bit in a core's data is caught by its checksum", "[store]") {
+  TempDir dir;
+  Model m = make_model();
+  const double marker = 12345.678901234567;  // a value that appears nowhere else in the file
+  Eigen::MatrixXd c1 = m.tensors["value"].tt.core(1);
+  c1(4, 1) = marker;
+  const TensorTrain& v = m.tensors["value"].tt;
+  m.tensors["value"].tt = TensorTrain({v.core(0), c1, v.core(2)}, v.sizes());
+  const fs::path file = dir / "push.h5";
+  lsp::store::save_model(file, m);
+  std::string bytes = read_bytes(file);
+  char pattern[sizeof(double)];
+  std::memcpy(pattern, &marker, sizeof(double));
+  const std::size_t pos = bytes.find(std::string(pattern, sizeof(double)));
+  REQUIRE(pos != std::string::npos);
+  REQUIRE(bytes.find(std::string(pattern, sizeof(double)), pos + 1) == std::string::npos);
+  bytes[pos + 3] ^= 0x10;  // a mantissa bit: still a finite number, so only the checksum can tell
+  write_bytes(file, bytes);
+  REQUIRE_THROWS_WITH(lsp::store::load_model(file),
+                      Contains("model file '" + file.string() + "': tensor 'value' core_1 data does not match its checksum: corrupt"));
+}
+
+TEST_CASE("store: random byte corruption is detected or harmless, never a crash", "[store][fuzz]") {
+  TempDir dir;
+  const Model m = make_model();
+  const fs::path file = dir / "push.h5";
+  lsp::store::save_model(file, m);
+  const std::string good = read_bytes(file);
+  std::mt19937_64 rng(77);
+  std::uniform_int_distribution<std::size_t> position(0, good.size() - 1);
+  std::uniform_int_distribution<int> mask(1, 255);
+  int detected = 0, harmless = 0;
+  std::vector<std::size_t> silent;  // positions where a corruption changed the model unnoticed
+  for (int trial = 0; trial < 300; ++trial) {
+    std::string bytes = good;
+    const std::size_t pos = position(rng);
+    bytes[pos] = static_cast<char>(bytes[pos] ^ mask(rng));
+    write_bytes(file, bytes);
+    try {
+      const Model loaded = lsp::store::load_model(file);
+      if (same_model(m, loaded))
+        ++harmless;
+      else
+        silent.push_back(pos);
+    } catch (const StoreError& e) {
+      REQUIRE_THAT(e.what(), Contains("model file '" + file.string() + "': "));
+      ++detected;
+    }
+  }
+  INFO("detected " << detected << ", harmless " << harmless);
+  CAPTURE(silent);
+  REQUIRE(silent.empty());
+  REQUIRE(detected > 0);
 }
