@@ -19,6 +19,9 @@ int main(int argc, char** argv) {
       ->envname("LSP_PLANNERD_SOCKET")->required();
   app.add_option("--timeout-ms", options.timeout_ms, "How long to wait for the reply, in ms, 1-3600000")
       ->check(CLI::Range(1, 3'600'000))->capture_default_str();
+  app.add_option("--wait-ms", options.connect_wait_ms, "Keep retrying to connect for this long, in ms, 0-3600000 "
+                                                       "(0: one attempt); for scripts that just started the daemon")
+      ->check(CLI::Range(0, 3'600'000))->capture_default_str();
 
   auto* status = app.add_subcommand("status", "Uptime, requests served, errors, latency percentiles");
   status->add_flag("--json", options.json, "Print the daemon's result JSON unchanged");
@@ -26,6 +29,8 @@ int main(int argc, char** argv) {
   skills->add_flag("--json", options.json, "Print the daemon's result JSON unchanged");
   auto* domains = app.add_subcommand("domains", "Loaded PDDL domains");
   domains->add_flag("--json", options.json, "Print the daemon's result JSON unchanged");
+  auto* reload = app.add_subcommand("reload", "Load the store and the domains again (the old state stays if it fails)");
+  reload->add_flag("--json", options.json, "Print the daemon's result JSON unchanged");
   std::string raw_method;
   auto* raw = app.add_subcommand("raw", "Send a request read from stdin and print the whole response. Without "
                                         "METHOD stdin is a complete JSON-RPC request (or batch), sent unchanged; "
@@ -41,6 +46,7 @@ int main(int argc, char** argv) {
   if (status->parsed()) return run_status(options, std::cout, std::cerr);
   if (skills->parsed()) return run_skills(options, std::cout, std::cerr);
   if (domains->parsed()) return run_domains(options, std::cout, std::cerr);
+  if (reload->parsed()) return run_reload(options, std::cout, std::cerr);
   if (raw->parsed()) return run_raw(options, raw_method, std::cin, std::cout, std::cerr);
   return exit_code::usage;
 }

@@ -1,10 +1,12 @@
 #include "planner/daemon/plan_client.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <iomanip>
 #include <iostream>
 #include <iterator>
 #include <sstream>
+#include <thread>
 
 #include "planner/daemon/rpc_client.hpp"
 
@@ -40,10 +42,15 @@ int guarded(std::ostream& err, Body&& body) {
 }
 
 RpcClient connect(const ClientOptions& options) {
-  try {
-    return RpcClient(options.socket_path, options.timeout_ms);
-  } catch (const ConnectError& e) {
-    throw ClientFailure(exit_code::cannot_connect, std::string(e.what()) + " (is lsp-plannerd running?)");
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::milliseconds(options.connect_wait_ms);
+  for (;;) {
+    try {
+      return RpcClient(options.socket_path, options.timeout_ms);
+    } catch (const ConnectError& e) {
+      if (std::chrono::steady_clock::now() >= give_up)
+        throw ClientFailure(exit_code::cannot_connect, std::string(e.what()) + " (is lsp-plannerd running?)");
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
   }
 }
 
@@ -178,6 +185,28 @@ int run_domains(const ClientOptions& options, std::ostream& out, std::ostream& e
     } else {
       print_table(out, {"domain", "problem", "actions"}, rows);
     }
+    return exit_code::ok;
+  });
+}
+
+int run_reload(const ClientOptions& options, std::ostream& out, std::ostream& err) {
+  return guarded(err, [&] {
+    const nlohmann::json r = call_daemon(options, "reload");
+    if (options.json) {
+      out << r.dump() << "\n";
+      return exit_code::ok;
+    }
+    const auto names = [](const nlohmann::json& list) {
+      std::string text;
+      for (const auto& n : list) text += (text.empty() ? "" : " ") + scalar_text(n);
+      return text.empty() ? std::string("-") : text;
+    };
+    print_table(out, {},
+                {{"generation", r.value("generation", nlohmann::json(0)).dump()},
+                 {"skills", names(r.value("skills", nlohmann::json::array()))},
+                 {"domains", names(r.value("domains", nlohmann::json::array()))}});
+    const nlohmann::json skipped = r.value("skipped", nlohmann::json::array());
+    for (const auto& s : skipped) out << "skipped: " << scalar_text(s) << "\n";
     return exit_code::ok;
   });
 }

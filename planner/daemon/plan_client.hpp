@@ -25,6 +25,9 @@ struct ClientOptions {
   std::string socket_path;
   /// Limit on waiting for the reply, in ms; [1, 3600000].
   int timeout_ms = 30000;
+  /// Keep retrying to connect for this long (for scripts that have just started the daemon), in ms;
+  /// [0, 3600000], 0 = one attempt.
+  int connect_wait_ms = 0;
   /// Print the daemon's result JSON unchanged instead of the human table.
   bool json = false;
 };
@@ -52,6 +55,7 @@ void print_table(std::ostream& out, const std::vector<std::string>& header,
 int run_status(const ClientOptions& options, std::ostream& out, std::ostream& err);
 int run_skills(const ClientOptions& options, std::ostream& out, std::ostream& err);
 int run_domains(const ClientOptions& options, std::ostream& out, std::ostream& err);
+int run_reload(const ClientOptions& options, std::ostream& out, std::ostream& err);
 /// method empty: `in` holds a whole request (or batch), sent unchanged; else `in` holds the params
 /// (empty input means none) of a request to `method`. Prints the whole response, pretty; exit 1 if it
 /// (or any batch element) is an error. A notification is sent without waiting for a reply.

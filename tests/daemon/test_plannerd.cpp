@@ -362,6 +362,13 @@ TEST_CASE("lsp-plan exit codes and output", "[daemon][integration]") {
   REQUIRE(d.start());
   const std::string sock = d.socket();
   std::string out, err;
+  {
+    // --wait-ms lets a script start the daemon and wait for it: a second daemon comes up meanwhile.
+    TempDir late_dir;
+    Daemon late(late_dir, late_dir.file("late.sock"));
+    late.launch();
+    CHECK(run_plan(late_dir, {"status", "--wait-ms", "10000", "--socket", late.socket()}) == 0);
+  }
   CHECK(run_plan(dir, {"status", "--socket", sock}, "", &out) == 0);
   CHECK_THAT(out, Catch::Contains("uptime"));
   CHECK(run_plan(dir, {"status", "--json", "--socket", sock}, "", &out) == 0);
@@ -378,6 +385,9 @@ TEST_CASE("lsp-plan exit codes and output", "[daemon][integration]") {
   CHECK(run_plan(dir, {"status"}) == 2);  // --socket missing
   CHECK(run_plan(dir, {"status", "--socket", dir.file("nobody.sock")}, "", nullptr, &err) == 3);
   CHECK_THAT(err, Catch::Contains("cannot connect"));
+  CHECK(run_plan(dir, {"status", "--wait-ms", "50", "--socket", dir.file("nobody.sock")}) == 3);
+  CHECK(run_plan(dir, {"reload", "--socket", sock}, "", &out) == 0);
+  CHECK_THAT(out, Catch::Contains("generation  2"));
 }
 
 #if LSP_TEST_HAVE_STORE
