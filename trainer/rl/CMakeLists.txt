@@ -16,3 +16,6 @@ endif()
 add_library(lsp_rl continuous_actions.cpp rl_agent.cpp sac.cpp ppo.cpp)
 target_include_directories(lsp_rl PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(lsp_rl PUBLIC lsp_ttpi lsp_policy lsp_skills lsp_tt PRIVATE ${TORCH_LIBRARIES} spdlog::spdlog)
+
+add_executable(lsp-rl main.cpp)
+target_link_libraries(lsp-rl PRIVATE lsp_rl lsp_ttpi CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
