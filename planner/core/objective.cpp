@@ -415,8 +415,11 @@ Evaluation SkeletonObjective::details(const Eigen::VectorXd& z) const {
     apply_step(k, z.data(), x, states, 0, &viol);
     dist += configuration_distance(before, x, d);
     ev.subgoals.push_back(Eigen::Map<Eigen::VectorXd>(x, d));
+    ev.skills.push_back(steps_[k].spec->skill);
+    ev.segment_states.emplace_back();
     double v = 0.0;
     for (int s : steps_[k].segments) {
+      ev.segment_states.back().push_back(states[s].row(0).transpose());
       const auto& tt = *segments_[s].value;
       v += tt.tt.eval(tt.grid, states[s])(0);
       viol += box_violation(s, states[s], 0);

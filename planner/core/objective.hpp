@@ -47,6 +47,10 @@ struct ObjectiveConfig {
 struct Evaluation {
   std::vector<Eigen::VectorXd> subgoals;
   std::vector<double> values;
+  /// Per step, the skill state of each segment (Gamma_k(x̄_k0, x̄_kT); a pick has approach and carry)
+  /// and the skill it runs: where verification starts the policy rollouts.
+  std::vector<std::vector<Eigen::VectorXd>> segment_states;
+  std::vector<std::string> skills;
   double objective = 0.0;
   double final_error = 0.0;
   double violation = 0.0;

@@ -5,6 +5,7 @@ set(planner_core_parts geometry optimizer mcts lsp request verification)
 foreach(part ${planner_core_parts})
   set(planner_${part}_libs lsp_planner)
 endforeach()
+set(planner_verification_libs lsp_planner lsp_policy)
 
 foreach(part pddl ${planner_core_parts})
   set(libs_ok TRUE)

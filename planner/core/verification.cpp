@@ -1,0 +1,98 @@
+#include "planner/core/verification.hpp"
+
+#include <cmath>
+#include <random>
+#include <stdexcept>
+
+namespace lsp::planner {
+namespace {
+
+// Distance of a final skill state from the skill's goal (the origin of its frame; pivot: beta_goal).
+double residual(const std::string& skill, const Eigen::RowVectorXd& s) {
+  if (skill == "pivot") return std::abs(s(0) - s(1));
+  const int n = skill == "push" ? 3 : static_cast<int>(s.size());  // push: (x, y, theta) of 6 columns
+  double r2 = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const bool angle = (skill == "push" || skill == "pull") ? i == 2 : i >= 3;
+    const double v = angle ? skills::wrap_angle(s(i)) : s(i);
+    r2 += v * v;
+  }
+  return std::sqrt(r2);
+}
+
+int position_columns(const std::string& skill) {
+  if (skill == "pivot") return 0;
+  return (skill == "push" || skill == "pull") ? 2 : 3;
+}
+
+}  // namespace
+
+ExecutorMap executors_from(const std::map<std::string, policy::SkillModel>& models) {
+  ExecutorMap m;
+  for (const auto& [name, model] : models) m[name] = {model.skill.get(), model.policy_function()};
+  return m;
+}
+
+Verification verify_solution(const DomainGeometry& geometry, const Solution& solution, const ExecutorMap& executors,
+                             const VerifyConfig& config) {
+  if (config.steps < 1) throw std::invalid_argument("verify.steps: must be >= 1, got " + std::to_string(config.steps));
+  if (!(config.observation_noise >= 0)) throw std::invalid_argument("verify.observation_noise: must be >= 0");
+  if (!std::isfinite(config.disturbance_m)) throw std::invalid_argument("verify.disturbance_m: must be finite");
+  const Evaluation& ev = solution.evaluation;
+  Verification out;
+  std::mt19937_64 rng(config.seed);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  double last = 0.0;
+  for (std::size_t k = 0; k < ev.segment_states.size(); ++k) {
+    const std::string& skill = ev.skills[k];
+    const auto it = executors.find(skill);
+    if (it == executors.end()) throw std::invalid_argument("verify: no policy for skill '" + skill + "' (step " + std::to_string(k) + ")");
+    const SkillExecutor& ex = it->second;
+    StepCheck sc;
+    sc.action = k < solution.actions.size() ? solution.actions[k] : skill;
+    sc.skill = skill;
+    sc.success = true;
+    // One start per rollout, one block: the noisy policy below is then called from one thread only.
+    policy::PolicyFunction pol = ex.policy;
+    if (config.observation_noise > 0) {
+      pol = [&, base = ex.policy](const tt::PointBatch& x, tt::PointBatch& u) {
+        tt::PointBatch noisy = x;
+        const int d = static_cast<int>(x.cols());
+        // Noise on the physical coordinates only (not on the push face, the pusher gap or the pivot goal).
+        const int noisy_cols = skill == "push" ? 3 : skill == "pivot" ? 1 : d;
+        for (Eigen::Index p = 0; p < x.rows(); ++p)
+          for (int c = 0; c < noisy_cols; ++c) noisy(p, c) += config.observation_noise * normal(rng);
+        base(noisy, u);
+      };
+    }
+    for (const Eigen::VectorXd& start : ev.segment_states[k]) {
+      tt::PointBatch x = start.transpose();
+      policy::RolloutConfig rc;
+      rc.block = 1;
+      policy::RolloutResult r;
+      if (config.disturbance_step >= 0 && config.disturbance_step < config.steps) {
+        rc.steps = std::max(1, config.disturbance_step);
+        r = policy::rollout(*ex.skill, pol, x, rc);
+        tt::PointBatch mid = r.final_state;
+        for (int c = 0; c < position_columns(skill); ++c) mid(0, c) += config.disturbance_m;
+        rc.steps = config.steps - rc.steps;
+        r = rc.steps > 0 ? policy::rollout(*ex.skill, pol, mid, rc) : r;
+      } else {
+        rc.steps = config.steps;
+        r = policy::rollout(*ex.skill, pol, x, rc);
+      }
+      sc.success = sc.success && r.success(0);
+      sc.residual = std::max(sc.residual, residual(skill, r.final_state.row(0)));
+    }
+    last = sc.residual;
+    out.steps.push_back(sc);
+  }
+  out.final_error = ev.final_error + last;
+  const double thr = config.error_threshold > 0 ? config.error_threshold : geometry.success_error;
+  bool all = true;
+  for (const auto& s : out.steps) all = all && s.success;
+  out.verified = all && out.final_error < thr;
+  return out;
+}
+
+}  // namespace lsp::planner
