@@ -18,21 +18,7 @@
 #include <H5Cpp.h>
 #include <spdlog/spdlog.h>
 
-// File layout (schema version 1):
-//   /                  attributes format (string), schema_version (int64), skill (string),
-//                      metadata (string, a JSON object), metadata_checksum (uint64)
-//   /<tensor>/         one group per TT; attribute dims (int64) = d
-//   /<tensor>/grid/axis_k   float64 [n_k] node values; attributes name (string), kind ("continuous" |
-//                      "categorical"), checksum (uint64)
-//   /<tensor>/core_k   float64 [r_{k-1}, n_k, r_k], C order (last index fastest); attribute checksum
-// Checksums are 64-bit FNV-1a: over the bytes of the metadata string, and over the IEEE bit patterns
-// (as uint64 words, so independent of byte order) of a dataset's values in C order. Each FNV step is
-// a bijection of the state, so any single changed byte or word always changes the checksum.
-// Written in the HDF5 1.8 object format, whose superblock and object headers carry their own
-// checksums, with fixed-length strings (inside those object headers, not in the unchecksummed global
-// heap) and contiguous datasets (their address lives in the checksummed header). HDF5's own
-// Fletcher-32 filter is not enough: a corrupted chunk address pointing at zero-filled free space
-// passes it (the Fletcher sum of zeros is zero). Readable by HDF5 >= 1.8.
+// The file layout is described in model_store.hpp.
 
 namespace lsp::store {
 namespace {
@@ -526,7 +512,8 @@ NamedTT read_tensor(Reader& r, const H5::Group& g, const std::string& name) {
   }
 }
 
-Model read_model(Reader& r, const H5::H5File& f) {
+// Root attributes: format, version, skill, metadata.
+void read_root(Reader& r, const H5::H5File& f, Model& m) {
   if (!f.attrExists("format")) r.fail("has no 'format' attribute: not an LSP model store file");
   const std::string format = r.string_attr(f, "root", "format");
   if (format != format_name)
@@ -536,8 +523,6 @@ Model read_model(Reader& r, const H5::H5File& f) {
     r.fail("has schema version " + std::to_string(version) + ", newer than this build reads (" + std::to_string(schema_version) +
            "): update LSP or retrain");
   if (version < 1) r.fail("has schema version " + std::to_string(version) + ", expected 1.." + std::to_string(schema_version));
-
-  Model m;
   m.skill = r.string_attr(f, "root", "skill");
   if (!is_valid_skill_name(m.skill)) r.fail("skill name '" + m.skill + "' is invalid");
   const std::string text = r.string_attr(f, "root", "metadata");
@@ -548,7 +533,15 @@ Model read_model(Reader& r, const H5::H5File& f) {
     r.fail(std::string("metadata is not valid JSON: ") + e.what());
   }
   if (!m.metadata.is_object()) r.fail(std::string("metadata is a JSON ") + m.metadata.type_name() + ", expected an object");
+}
 
+Model read_model(Reader& r, const H5::H5File& f) {
+  Model m;
+  try {
+    read_root(r, f, m);
+  } catch (const H5::Exception& e) {
+    r.fail("root group is corrupt: " + hdf5_detail(e));
+  }
   const hsize_t count = f.getNumObjs();
   if (count > max_tensors) r.fail("has " + std::to_string(count) + " root members, at most " + std::to_string(max_tensors));
   for (hsize_t i = 0; i < count; ++i) {

@@ -14,6 +14,25 @@
 #include "common/tt/grid.hpp"
 #include "common/tt/tensor_train.hpp"
 
+// File layout (schema version 1):
+//   /                  attributes format (string), schema_version (int64), skill (string),
+//                      metadata (string, a JSON object), metadata_checksum (uint64)
+//   /<tensor>/         one group per TT; attribute dims (int64) = d
+//   /<tensor>/grid/axis_k   float64 [n_k] node values; attributes name (string), kind ("continuous" |
+//                      "categorical"), checksum (uint64)
+//   /<tensor>/core_k   float64 [r_{k-1}, n_k, r_k], C order (last index fastest); attribute checksum
+//                      (uint64). Element (a, i, b) is row a + r_{k-1} i, column b of TensorTrain::core(k).
+// Skill-level facts (dt, gamma, spaces, training config, metrics, skill parameters) go in metadata.
+// Checksums are 64-bit FNV-1a: over the bytes of the metadata string, and over the IEEE bit patterns
+// (as uint64 words, so independent of byte order) of a dataset's values in C order. Each FNV step is
+// a bijection of the state, so any single changed byte or word always changes the checksum.
+// Written in the HDF5 1.8 object format, whose superblock and object headers carry their own
+// checksums, with fixed-length strings (inside those object headers, not in the unchecksummed global
+// heap) and contiguous datasets (their address lives in the checksummed header). HDF5's own
+// Fletcher-32 filter is not enough: a corrupted chunk address pointing at zero-filled free space
+// passes it (the Fletcher sum of zeros is zero). Objects carry no timestamps, so the same model gives
+// the same bytes. Readable by HDF5 >= 1.8.
+
 namespace lsp::store {
 
 /// Value of the root attribute `format`; a file with any other value is not a model store file.
@@ -63,8 +82,9 @@ void save_model(const std::filesystem::path& file, const Model& model);
 
 /// Reads and fully validates a model file (format, schema version, names, shapes across cores and with
 /// the grids, finite values, sizes against the file size before any allocation). Each name in
-/// required_tensors must be present. Throws StoreError naming the file and the problem. Thread-safe
-/// (HDF5 calls are serialised by a process-wide mutex).
+/// required_tensors must be present. Throws StoreError naming the file and the problem. Thread-safe:
+/// the store serialises its HDF5 calls with a process-wide mutex (the serial HDF5 build is not
+/// thread-safe, so other code must not call HDF5 concurrently with the store).
 Model load_model(const std::filesystem::path& file, const std::vector<std::string>& required_tensors = {});
 
 /// load_model(model_path(dir, skill), required_tensors), also checking that the file's skill is skill.

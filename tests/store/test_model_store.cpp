@@ -639,6 +639,9 @@ TEST_CASE("store: concurrent loads and saves from several threads", "[store]") {
           Model mine = make_model(100 + t);
           mine.skill = "skill" + std::to_string(t);
           lsp::store::save_model(dir / (mine.skill + ".h5"), mine);
+          // All threads also replace one shared file: each rename is atomic, so it always holds
+          // exactly one of their models.
+          lsp::store::save_model(dir / "shared.h5", mine);
         } catch (const std::exception&) {
           ++failures;
         }
@@ -652,8 +655,16 @@ TEST_CASE("store: concurrent loads and saves from several threads", "[store]") {
     expect.skill = "skill" + std::to_string(t);
     require_same(expect, lsp::store::load_skill(dir.path(), expect.skill));
   }
-  REQUIRE(lsp::store::list_models(dir.path()) == std::vector<std::string>{"push", "skill0", "skill1", "skill2", "skill3"});
-  REQUIRE(dir_entries(dir.path()).size() == 5);  // no temp files left
+  const Model shared = lsp::store::load_model(dir / "shared.h5");
+  int matches = 0;
+  for (int t = 0; t < threads; ++t) {
+    Model candidate = make_model(100 + t);
+    candidate.skill = "skill" + std::to_string(t);
+    matches += same_model(candidate, shared) ? 1 : 0;
+  }
+  REQUIRE(matches == 1);
+  REQUIRE(lsp::store::list_models(dir.path()) == std::vector<std::string>{"push", "shared", "skill0", "skill1", "skill2", "skill3"});
+  REQUIRE(dir_entries(dir.path()).size() == 6);  // no temp files left
 }
 
 TEST_CASE("store: large metadata round trips", "[store]") {
