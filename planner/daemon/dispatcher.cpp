@@ -1,5 +1,6 @@
 #include "planner/daemon/dispatcher.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include <spdlog/spdlog.h>
@@ -19,6 +20,31 @@ double ms_since(SteadyClock::time_point t0) {
 std::string quoted(const std::string& s) {
   constexpr std::size_t max_quote = 64;
   return "'" + (s.size() <= max_quote ? s : s.substr(0, max_quote) + "...") + "'";
+}
+
+// Deepest [ / { nesting in the text, brackets inside strings ignored; stops counting past `limit`.
+int nesting_depth(std::string_view text, int limit) {
+  int depth = 0, deepest = 0;
+  bool in_string = false, escaped = false;
+  for (const char ch : text) {
+    if (in_string) {
+      if (escaped) {
+        escaped = false;
+      } else if (ch == '\\') {
+        escaped = true;
+      } else if (ch == '"') {
+        in_string = false;
+      }
+    } else if (ch == '"') {
+      in_string = true;
+    } else if (ch == '[' || ch == '{') {
+      deepest = std::max(deepest, ++depth);
+      if (deepest > limit) return deepest;
+    } else if (ch == ']' || ch == '}') {
+      --depth;
+    }
+  }
+  return deepest;
 }
 
 }  // namespace
@@ -71,6 +97,12 @@ std::string Dispatcher::oversize_response(std::size_t limit) const {
 
 std::optional<std::string> Dispatcher::handle_line(std::string_view line, SteadyClock::time_point received,
                                                    const std::atomic<bool>* cancelled) const {
+  if (nesting_depth(line, max_nesting) > max_nesting) {
+    stats_.record("", true, ms_since(received));
+    return error_response(nullptr, rpc_code::invalid_request,
+                          "invalid request: nested deeper than " + std::to_string(max_nesting) + " levels")
+        .dump();
+  }
   nlohmann::json doc = nlohmann::json::parse(line.begin(), line.end(), nullptr, /*allow_exceptions=*/false);
   if (doc.is_discarded()) {
     stats_.record("", true, ms_since(received));

@@ -52,6 +52,9 @@ class Dispatcher {
  public:
   /// Largest deadline_ms a request may ask for (one hour).
   static constexpr int max_deadline_ms = 3600000;
+  /// Deepest array/object nesting accepted; deeper lines are refused before parsing (invalid_request)
+  /// so that no handler ever copies or prints a structure deep enough to exhaust a worker's stack.
+  static constexpr int max_nesting = 100;
 
   explicit Dispatcher(DispatcherConfig config = {});
 

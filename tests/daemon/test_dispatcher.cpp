@@ -67,7 +67,7 @@ TEST_CASE("a valid request gets its result with its id", "[daemon][dispatch]") {
 TEST_CASE("malformed requests get the right error codes and ids", "[daemon][dispatch]") {
   Fixture f;
   struct Case {
-    const char* line;
+    std::string line;
     int code;
     json id;
     const char* message_part;
@@ -99,6 +99,8 @@ TEST_CASE("malformed requests get the right error codes and ids", "[daemon][disp
       {R"({"jsonrpc":"2.0","id":16,"method":"bug"})", rpc_code::internal_error, 16, "boom"},
       {R"({"jsonrpc":"2.0","id":17,"method":"raw_json_bug"})", rpc_code::internal_error, 17, "internal error"},
       {"[]", rpc_code::invalid_request, nullptr, "empty batch"},
+      {R"({"jsonrpc":"2.0","id":18,"method":"echo","params":{"x":)" + std::string(100, '[') + std::string(100, ']') + "}}",
+       rpc_code::invalid_request, nullptr, "nested deeper than 100 levels"},
   };
   for (const auto& c : cases) {
     INFO(c.line);
@@ -110,6 +112,16 @@ TEST_CASE("malformed requests get the right error codes and ids", "[daemon][disp
     CHECK_THAT(r.at("error").at("message").get<std::string>(), Catch::Contains(c.message_part));
   }
   CHECK(f.echo_calls == 0);
+  // 99 levels inside params (101 with the request object and params) is refused, 98 (100) passes,
+  // and brackets inside strings do not count.
+  const std::string brackets_in_string = std::string(60, '[') + "\\\"" + std::string(60, '{');  // [..[\"{..{
+  const std::string ok = R"({"jsonrpc":"2.0","id":19,"method":"echo","params":{"x":)" + std::string(98, '[') +
+                         std::string(98, ']') + R"(,"s":")" + brackets_in_string + R"("}})";
+  CHECK(f.call(ok).at("result").at("params").at("s") == std::string(60, '[') + "\"" + std::string(60, '{'));
+  CHECK(f.echo_calls == 1);
+  const std::string deep = R"({"jsonrpc":"2.0","id":20,"method":"echo","params":{"x":)" + std::string(99, '[') +
+                           std::string(99, ']') + "}}";
+  CHECK(code_of(f.call(deep)) == rpc_code::invalid_request);
 }
 
 TEST_CASE("invalid params name the field in the error data", "[daemon][dispatch]") {
