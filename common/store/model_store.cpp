@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <system_error>
 #include <limits>
 #include <mutex>
 #include <random>
@@ -269,6 +270,9 @@ void write_model(H5::H5File& f, const Model& model, const std::string& metadata_
   }
 }
 
+// strerror is not thread-safe; the generic error category is.
+std::string errno_message(int err) { return std::error_code(err, std::generic_category()).message(); }
+
 // Removes the temp file unless the write was committed by the rename.
 struct TempFile {
   fs::path path;
@@ -284,8 +288,8 @@ struct TempFile {
 };
 
 // `<file>.tmp.<pid>.<random>` created with O_EXCL, so concurrent writers (threads or processes) never
-// share a temp file. The random part only has to be unique, not reproducible, so it comes from
-// std::random_device rather than a seeded engine.
+// share a temp file. The random part only has to be unique, not reproducible, so its engine is
+// seeded from std::random_device rather than a fixed seed.
 void create_temp(TempFile& tmp, const fs::path& dir, const fs::path& file, const std::string& prefix) {
   static std::atomic<std::uint64_t> counter{0};
   static thread_local std::mt19937_64 rng{(static_cast<std::uint64_t>(std::random_device{}()) << 32) ^ std::random_device{}()};
@@ -301,7 +305,7 @@ void create_temp(TempFile& tmp, const fs::path& dir, const fs::path& file, const
     }
     const int err = errno;
     if (err != EEXIST || attempt >= 8)
-      throw StoreError(prefix + "cannot create a temporary file in directory " + quoted(dir) + ": " + std::strerror(err));
+      throw StoreError(prefix + "cannot create a temporary file in directory " + quoted(dir) + ": " + errno_message(err));
   }
 }
 
@@ -335,8 +339,12 @@ class Reader {
 
   std::string string_attr(const H5::H5Object& obj, const std::string& where, const char* name) const {
     H5::Attribute a = attribute(obj, where, name, H5T_STRING, "a string");
+    const H5::StrType type = a.getStrType();
+    // A fixed-length string is allocated at its declared size: bound it by the file before reading.
+    if (!type.isVariableStr() && type.getSize() > file_bytes_)
+      fail(where + " attribute '" + name + "' claims a string of " + std::to_string(type.getSize()) + " bytes, more than the file holds");
     std::string s;
-    a.read(a.getStrType(), s);
+    a.read(type, s);
     return s;
   }
 
@@ -608,15 +616,15 @@ void save_model(const fs::path& file, const Model& model) {
     }
   }
   if (const int err = fsync_path(tmp.path, O_RDONLY))
-    throw StoreError(prefix + "cannot flush " + quoted(tmp.path) + " to disk: " + std::strerror(err));
+    throw StoreError(prefix + "cannot flush " + quoted(tmp.path) + " to disk: " + errno_message(err));
   if (::rename(tmp.path.c_str(), file.c_str()) != 0) {
     const int err = errno;
-    throw StoreError(prefix + "cannot rename the temporary file over it: " + std::strerror(err));
+    throw StoreError(prefix + "cannot rename the temporary file over it: " + errno_message(err));
   }
   tmp.armed = false;
   // The new file is in place; only its durability across a power loss depends on the directory sync.
   if (const int err = fsync_path(dir, O_RDONLY | O_DIRECTORY))
-    spdlog::warn("model store: cannot fsync directory {}: {}", quoted(dir), std::strerror(err));
+    spdlog::warn("model store: cannot fsync directory {}: {}", quoted(dir), errno_message(err));
   spdlog::debug("model store: saved skill '{}' ({} tensors) to {}", model.skill, model.tensors.size(), quoted(file));
 }
 
