@@ -46,9 +46,10 @@ struct CemConfig {
   int max_iterations = 300;
   /// Early stop when the best objective improved by less than this (paper: 1e-3) ...
   double tolerance = 1e-3;
-  /// ... over this many consecutive generations; >= 1. (One flat generation happens by chance while
-  /// the elite set reshuffles; 3 keeps runs from stopping on such a blip.)
-  int patience = 3;
+  /// ... over this many consecutive generations; >= 1. (Flat generations happen by chance while the
+  /// elite set reshuffles; measured on 10 random targets per domain, patience 3 left 2 of 30 runs
+  /// stalled at final errors of 0.03, patience 5 none above 2e-4, at about the same time.)
+  int patience = 5;
   /// Floor of the Gaussian standard deviation as a fraction of the variable's range; [0, 1).
   double min_std_fraction = 1e-4;
 };

@@ -177,6 +177,18 @@ PlanResult plan_stap(const PlanningDomain& d, const PlanQuery& q, const PlannerC
 
 }  // namespace
 
+std::vector<std::string> required_skills(const DomainGeometry& geometry) {
+  std::set<std::string> s;
+  for (const auto& [name, op] : geometry.operators) s.insert(op.skill);
+  return {s.begin(), s.end()};
+}
+
+SkillLibrary load_skill_library(const std::filesystem::path& dir, const std::vector<std::string>& skills) {
+  SkillLibrary lib;
+  for (const auto& s : skills) lib[s] = store::load_skill(dir, s, {"value"});
+  return lib;
+}
+
 PlanningDomain load_planning_domain(const std::filesystem::path& dir) {
   PlanningDomain d;
   d.task = pddl::load_task(dir);

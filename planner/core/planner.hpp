@@ -31,6 +31,12 @@ struct PlanningDomain {
 /// has a geometric spec. Throws (std::invalid_argument / ParseError / std::runtime_error) naming the file.
 PlanningDomain load_planning_domain(const std::filesystem::path& dir);
 
+/// The skills a domain's operators run, sorted.
+std::vector<std::string> required_skills(const DomainGeometry& geometry);
+/// Loads `<dir>/<skill>.h5` (with its "value" tensor) for every skill in `skills`. Throws
+/// store::StoreError naming the file and the problem.
+SkillLibrary load_skill_library(const std::filesystem::path& dir, const std::vector<std::string>& skills);
+
 /// The search modes: LSP (no symbolic goal needed; with one, a rollout must also satisfy it) and STAP.
 enum class PlanMode { lsp, stap };
 

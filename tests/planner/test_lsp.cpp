@@ -3,6 +3,9 @@
 #include <catch2/catch.hpp>
 
 #include <chrono>
+#include <filesystem>
+
+#include <unistd.h>
 #include <map>
 #include <random>
 #include <set>
@@ -106,4 +109,20 @@ TEST_CASE("STAP needs the symbolic goal and finds a feasible but not better solu
     compared = true;
   }
   CHECK(compared);
+}
+
+TEST_CASE("a skill library loads from a store directory", "[lsp]") {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("lsp_planner_store_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const PlanningDomain d = load_planning_domain(test::domains_dir() + "/npm");
+  const std::vector<std::string> need = required_skills(d.geometry);
+  CHECK(need == std::vector<std::string>{"pivot", "pull", "push"});
+  for (const auto& s : need) lsp::store::save_model(lsp::store::model_path(dir, s), test::synthetic_model(s));
+  const SkillLibrary lib = load_skill_library(dir, need);
+  std::mt19937_64 rng(8);
+  const PlanResult r = plan(d, lib, query_for(d, test::random_target(d.geometry, rng), 2));
+  CHECK_FALSE(r.solutions.empty());
+  REQUIRE_THROWS_WITH(load_skill_library(dir, {"pick"}), Catch::Contains("pick"));
+  fs::remove_all(dir);
 }

@@ -65,7 +65,7 @@ TEST_CASE("CEM-MD run to its iteration cap contracts onto the mixed-integer opti
 TEST_CASE("CEM-MD with the paper's settings and early stop", "[optimizer]") {
   auto f = mixed_quadratic();
   const OptimizerResult r = CemMd().optimize(f, 2);
-  // The stop fires after 3 generations whose best improved by < 1e-3. Near x* the best of 1000
+  // The stop fires after `patience` generations whose best improved by < 1e-3 each. Near x* the best of 1000
   // Gaussian samples improves by about sigma^2 per generation, so at the stop sigma^2 < 1e-3 and the
   // best lies within ~sqrt(3 x 1e-3) = 0.055 of x*, f >= -3e-3; we check f >= -1e-2 and d < 0.1.
   CHECK(r.objective >= -1e-2);
