@@ -2,6 +2,7 @@
 # lsp_planner_service (the planner's state and methods), lsp-plannerd and lsp-plan.
 add_library(lsp_rpc
   dispatcher.cpp
+  load_generator.cpp
   line_framer.cpp
   request_stats.cpp
   rpc_client.cpp

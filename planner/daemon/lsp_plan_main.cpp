@@ -31,6 +31,17 @@ int main(int argc, char** argv) {
   domains->add_flag("--json", options.json, "Print the daemon's result JSON unchanged");
   auto* reload = app.add_subcommand("reload", "Load the store and the domains again (the old state stays if it fails)");
   reload->add_flag("--json", options.json, "Print the daemon's result JSON unchanged");
+  std::string load_method = "status", load_params = "{}";
+  int load_clients = 16, load_requests = 100;
+  auto* load = app.add_subcommand("load", "Load test: concurrent clients send the same request back to back; "
+                                          "prints throughput (requests/s) and round-trip latency percentiles");
+  load->add_option("--method", load_method, "Method to call")->capture_default_str();
+  load->add_option("--params", load_params, "Its params, a JSON object")->capture_default_str();
+  load->add_option("--clients", load_clients, "Concurrent connections, 1-1024")
+      ->check(CLI::Range(1, 1024))->capture_default_str();
+  load->add_option("--requests", load_requests, "Requests per client, 1-10000000")
+      ->check(CLI::Range(1, 10'000'000))->capture_default_str();
+  load->add_flag("--json", options.json, "Print the report as JSON");
   std::string raw_method;
   auto* raw = app.add_subcommand("raw", "Send a request read from stdin and print the whole response. Without "
                                         "METHOD stdin is a complete JSON-RPC request (or batch), sent unchanged; "
@@ -47,6 +58,8 @@ int main(int argc, char** argv) {
   if (skills->parsed()) return run_skills(options, std::cout, std::cerr);
   if (domains->parsed()) return run_domains(options, std::cout, std::cerr);
   if (reload->parsed()) return run_reload(options, std::cout, std::cerr);
+  if (load->parsed())
+    return run_load_command(options, load_method, load_params, load_clients, load_requests, std::cout, std::cerr);
   if (raw->parsed()) return run_raw(options, raw_method, std::cin, std::cout, std::cerr);
   return exit_code::usage;
 }

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <thread>
 
+#include "planner/daemon/load_generator.hpp"
 #include "planner/daemon/rpc_client.hpp"
 
 namespace lsp::planner {
@@ -208,6 +209,35 @@ int run_reload(const ClientOptions& options, std::ostream& out, std::ostream& er
     const nlohmann::json skipped = r.value("skipped", nlohmann::json::array());
     for (const auto& s : skipped) out << "skipped: " << scalar_text(s) << "\n";
     return exit_code::ok;
+  });
+}
+
+int run_load_command(const ClientOptions& options, const std::string& method, const std::string& params, int clients,
+                     int requests, std::ostream& out, std::ostream& err) {
+  return guarded(err, [&] {
+    const nlohmann::json p = nlohmann::json::parse(params, nullptr, false);
+    if (p.is_discarded() || !p.is_object())
+      throw ClientFailure(exit_code::usage, "load: --params must be a JSON object, got '" + params + "'");
+    connect(options);  // fail with exit code 3 up front if there is no daemon
+    LoadConfig config;
+    config.clients = clients;
+    config.requests_per_client = requests;
+    config.timeout_ms = options.timeout_ms;
+    const LoadReport r = run_load(options.socket_path, config,
+                                  [&](int, int, std::mt19937_64&) { return std::make_pair(method, p); });
+    if (options.json) {
+      out << r.to_json().dump() << "\n";
+    } else {
+      print_table(out, {},
+                  {{"method", method},
+                   {"clients", std::to_string(r.clients)},
+                   {"requests", std::to_string(r.requests) + " (" + std::to_string(r.failed) + " failed)"},
+                   {"throughput", fixed(r.throughput_per_s, 1) + " requests/s"},
+                   {"latency", "p50 " + fixed(r.p50_ms, 3) + " ms, p90 " + fixed(r.p90_ms, 3) + " ms, p99 " +
+                                   fixed(r.p99_ms, 3) + " ms"}});
+      for (const auto& e : r.first_errors) out << "error: " << e << "\n";
+    }
+    return r.failed == 0 ? exit_code::ok : exit_code::server_error;
   });
 }
 

@@ -56,6 +56,10 @@ int run_status(const ClientOptions& options, std::ostream& out, std::ostream& er
 int run_skills(const ClientOptions& options, std::ostream& out, std::ostream& err);
 int run_domains(const ClientOptions& options, std::ostream& out, std::ostream& err);
 int run_reload(const ClientOptions& options, std::ostream& out, std::ostream& err);
+/// `clients` concurrent connections each send `requests` calls of `method` with `params` (a JSON
+/// object text) and the throughput and latency are printed; exit 1 if any request failed.
+int run_load_command(const ClientOptions& options, const std::string& method, const std::string& params, int clients,
+                     int requests, std::ostream& out, std::ostream& err);
 /// method empty: `in` holds a whole request (or batch), sent unchanged; else `in` holds the params
 /// (empty input means none) of a request to `method`. Prints the whole response, pretty; exit 1 if it
 /// (or any batch element) is an error. A notification is sent without waiting for a reply.

@@ -386,6 +386,12 @@ TEST_CASE("lsp-plan exit codes and output", "[daemon][integration]") {
   CHECK(run_plan(dir, {"status", "--socket", dir.file("nobody.sock")}, "", nullptr, &err) == 3);
   CHECK_THAT(err, Catch::Contains("cannot connect"));
   CHECK(run_plan(dir, {"status", "--wait-ms", "50", "--socket", dir.file("nobody.sock")}) == 3);
+  CHECK(run_plan(dir, {"load", "--clients", "4", "--requests", "10", "--json", "--socket", sock}, "", &out) == 0);
+  CHECK(json::parse(out).at("requests") == 40);
+  CHECK(json::parse(out).at("failed") == 0);
+  CHECK(run_plan(dir, {"load", "--method", "nope", "--clients", "2", "--requests", "3", "--socket", sock}, "", &out) == 1);
+  CHECK_THAT(out, Catch::Contains("6 failed"));
+  CHECK(run_plan(dir, {"load", "--params", "[1]", "--socket", sock}) == 2);
   CHECK(run_plan(dir, {"reload", "--socket", sock}, "", &out) == 0);
   CHECK_THAT(out, Catch::Contains("generation  2"));
 }

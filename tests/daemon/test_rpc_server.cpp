@@ -3,6 +3,7 @@
 // never reads cannot hold a worker. Every wait is bounded; nothing measures time.
 #include <unistd.h>
 
+#include <atomic>
 #include <condition_variable>
 #include <filesystem>
 #include <mutex>
@@ -12,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "daemon_harness.hpp"
+#include "planner/daemon/load_generator.hpp"
 #include "planner/daemon/rpc_error.hpp"
 #include "planner/daemon/rpc_server.hpp"
 #include "planner/daemon/unix_socket.hpp"
@@ -197,4 +199,42 @@ TEST_CASE("connections over the limit get server_busy and are closed", "[daemon]
   CHECK(b.roundtrip(request(2, "status")).at("id") == 2);
   server.request_stop();
   loop.join();
+}
+
+TEST_CASE("run_load counts every request and every failure", "[daemon][server][load]") {
+  TempDir dir;
+  Board board;
+  Running r(dir.file("s.sock"), board, 2);
+  LoadConfig config;
+  config.clients = 8;
+  config.requests_per_client = 25;
+  std::atomic<int> made{0};
+  const RequestMaker status = [&](int, int, std::mt19937_64&) {
+    ++made;
+    return std::make_pair(std::string("status"), json::object());
+  };
+  const LoadReport ok = run_load(dir.file("s.sock"), config, status,
+                                 [](const std::string&, const json& result) { return result.contains("uptime_s"); });
+  CHECK(made == 200);
+  CHECK(ok.requests == 200);
+  CHECK(ok.failed == 0);
+  CHECK(ok.first_errors.empty());
+  CHECK(ok.p50_ms <= ok.p99_ms);
+
+  const LoadReport rejected =
+      run_load(dir.file("s.sock"), config, status, [](const std::string&, const json&) { return false; });
+  CHECK(rejected.failed == 200);
+  CHECK_THAT(rejected.first_errors.at(0), Catch::Contains("failed the check"));
+
+  const LoadReport unknown = run_load(dir.file("s.sock"), config, [](int, int, std::mt19937_64&) {
+    return std::make_pair(std::string("no_such"), json::object());
+  });
+  CHECK(unknown.failed == 200);
+  CHECK_THAT(unknown.first_errors.at(0), Catch::Contains("-32601"));
+
+  const LoadReport nobody = run_load(dir.file("nobody.sock"), config, status);
+  CHECK(nobody.failed == 200);
+  CHECK_THAT(nobody.first_errors.at(0), Catch::Contains("cannot connect"));
+  config.clients = 0;
+  REQUIRE_THROWS_WITH(run_load(dir.file("s.sock"), config, status), Catch::Contains("clients = 0 is outside [1, 1024]"));
 }
