@@ -260,7 +260,10 @@ int run_raw(const ClientOptions& options, const std::string& method, std::istrea
     RpcClient client = connect(options);
     try {
       client.send_line(request.dump());
-      if (is_notification(request)) return exit_code::ok;
+      if (is_notification(request)) {
+        client.finish();  // returns once the daemon has handled it
+        return exit_code::ok;
+      }
       const nlohmann::json response = nlohmann::json::parse(client.read_line(), nullptr, false);
       if (response.is_discarded()) throw TransportError("the daemon sent a line that is not JSON");
       out << response.dump(2) << "\n";

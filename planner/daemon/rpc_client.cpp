@@ -75,6 +75,20 @@ std::string RpcClient::read_line() {
   }
 }
 
+void RpcClient::finish() {
+  if (::shutdown(fd_.get(), SHUT_WR) != 0) throw TransportError(std::string("shutdown: ") + std::strerror(errno));
+  const auto deadline = Clock::now() + std::chrono::milliseconds(timeout_ms_);
+  for (;;) {
+    if (!wait_for(fd_.get(), POLLIN, deadline))
+      throw TransportError("the daemon did not finish within " + std::to_string(timeout_ms_) + " ms");
+    char chunk[4096];
+    const auto n = ::recv(fd_.get(), chunk, sizeof(chunk), MSG_DONTWAIT);
+    if (n == 0 || (n < 0 && errno == ECONNRESET)) return;
+    if (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR)
+      throw TransportError(std::string("recv: ") + std::strerror(errno));
+  }
+}
+
 nlohmann::json RpcClient::call(const std::string& method, const nlohmann::json& params) {
   const std::int64_t id = next_id_++;
   send_line(nlohmann::json{{"jsonrpc", "2.0"}, {"id", id}, {"method", method}, {"params", params}}.dump());

@@ -34,6 +34,11 @@ class RpcClient {
   /// TransportError if none arrives or it is not JSON.
   nlohmann::json call(const std::string& method, const nlohmann::json& params = nlohmann::json::object());
 
+  /// Says "nothing more to send" (shutdown of the write side) and waits for the daemon to close the
+  /// connection, which it does once every line sent has been handled; replies still arriving are
+  /// dropped. Throws TransportError on timeout. Makes notifications reliable.
+  void finish();
+
   int fd() const { return fd_.get(); }
 
  private:

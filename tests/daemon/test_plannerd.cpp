@@ -377,6 +377,10 @@ TEST_CASE("lsp-plan exit codes and output", "[daemon][integration]") {
   CHECK_THAT(out, Catch::Contains("no skills loaded"));
   CHECK(run_plan(dir, {"raw", "--socket", sock}, R"({"jsonrpc":"2.0","id":5,"method":"status"})", &out) == 0);
   CHECK(json::parse(out).at("id") == 5);
+  // A notification through raw is handled before lsp-plan returns: this reload is generation 2.
+  CHECK(run_plan(dir, {"raw", "--socket", sock}, R"({"jsonrpc":"2.0","method":"reload"})", &out) == 0);
+  CHECK(out.empty());
+  CHECK(Connection(sock).roundtrip(request(6, "skills")).at("result").at("generation") == 2);
   CHECK(run_plan(dir, {"raw", "skills", "--socket", sock}, R"({"name":"nope"})", &out) == 1);
   CHECK(code_of(json::parse(out)) == rpc_code::invalid_params);
   CHECK(run_plan(dir, {"raw", "--socket", sock}, "{oops", nullptr, &err) == 2);
@@ -393,7 +397,7 @@ TEST_CASE("lsp-plan exit codes and output", "[daemon][integration]") {
   CHECK_THAT(out, Catch::Contains("6 failed"));
   CHECK(run_plan(dir, {"load", "--params", "[1]", "--socket", sock}) == 2);
   CHECK(run_plan(dir, {"reload", "--socket", sock}, "", &out) == 0);
-  CHECK_THAT(out, Catch::Contains("generation  2"));
+  CHECK_THAT(out, Catch::Contains("generation  3"));
 }
 
 #if LSP_TEST_HAVE_STORE
