@@ -57,7 +57,7 @@ struct RpcServer::Connection {
   bool in_flight = false;
   bool read_eof = false;    // the client will send nothing more
   bool rdhup_seen = false;  // stop asking poll for POLLRDHUP (level-triggered: it would spin)
-  bool closing = false;     // erased at the end of the loop iteration
+  bool closing = false;     // erased by the next sweep
   SteadyClock::time_point last_activity;
   std::shared_ptr<std::atomic<bool>> cancel;  // of the request in flight
 };
@@ -229,8 +229,12 @@ void RpcServer::flush(Connection& c, SteadyClock::time_point now) {
     close_connection(c, n < 0 ? std::strerror(errno) : "send returned 0");
     return;
   }
-  c.out.clear();
   c.out_sent = 0;
+  if (c.out.capacity() > read_chunk_bytes) {
+    std::string().swap(c.out);  // do not keep a big reply's buffer for the connection's lifetime
+  } else {
+    c.out.clear();
+  }
 }
 
 void RpcServer::dispatch_next(Connection& c, SteadyClock::time_point now) {
