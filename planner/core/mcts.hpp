@@ -26,8 +26,11 @@ struct Termination {
   int max_iterations = 100;
   /// Stop once this many solved iterations happened Ñs (paper: 5; they may repeat a skeleton); >= 1.
   int solutions = 5;
+  /// Extra stop request (e.g. the client went away), polled between steps; empty = never.
+  std::function<bool()> stop;
 
-  bool timed_out() const { return deadline && Clock::now() >= *deadline; }
+  /// The deadline passed or a stop was requested.
+  bool timed_out() const { return (deadline && Clock::now() >= *deadline) || (stop && stop()); }
 };
 
 /// Outcome of a step or of a whole search (expected outcomes are statuses, not exceptions).

@@ -62,6 +62,9 @@ class SkeletonCache {
     }
     const OptimizerResult r = optimizer_->optimize(obj, seed);
     ++calls_;
+    optimizer_ms_ += 1e3 * r.seconds;
+    approximation_ms_ += 1e3 * r.approximation_seconds;
+    inference_ms_ += 1e3 * r.inference_seconds;
     s.z = r.z;
     s.evaluation = obj.details(r.z);
     e.reached = s.evaluation.final_error < threshold_ && s.evaluation.violation <= config_.violation_tolerance;
@@ -72,6 +75,11 @@ class SkeletonCache {
 
   int calls() const { return calls_; }
   int screened() const { return screened_; }
+  void add_times(PlanStats& st) const {
+    st.optimizer_ms = optimizer_ms_;
+    st.approximation_ms = approximation_ms_;
+    st.inference_ms = inference_ms_;
+  }
 
   static std::string join(const std::vector<std::string>& v) {
     std::string out;
@@ -90,6 +98,7 @@ class SkeletonCache {
   std::map<std::vector<int>, CacheEntry> cache_;
   int calls_ = 0;
   int screened_ = 0;
+  double optimizer_ms_ = 0.0, approximation_ms_ = 0.0, inference_ms_ = 0.0;
 };
 
 void add_distinct(std::vector<Solution>& out, const Solution& s) {
@@ -205,6 +214,7 @@ PlanResult plan(const PlanningDomain& domain, const SkillLibrary& library, const
   Termination term;
   term.max_iterations = q.max_iterations;
   term.solutions = q.solutions;
+  term.stop = config.stop;
   if (q.deadline_ms) term.deadline = t0 + std::chrono::microseconds(static_cast<long long>(*q.deadline_ms * 1e3));
   ObjectiveConfig oc;
   oc.lambda = q.lambda;
@@ -214,6 +224,7 @@ PlanResult plan(const PlanningDomain& domain, const SkillLibrary& library, const
   sort_solutions(res.solutions);
   res.stats.optimizer_calls = cache.calls();
   res.stats.screened = cache.screened();
+  cache.add_times(res.stats);
   res.stats.elapsed_ms = ms_since(t0);
   return res;
 }

@@ -1,12 +1,27 @@
 #pragma once
 // The LSP loop (paper Alg. 2): MCTS proposes skeletons from the symbolic state, the subgoal optimiser
 // decides whether each reaches the geometric target (cached per skeleton), until enough solutions, the
-// iteration budget or the deadline. And the STAP-style baseline: skeletons from a breadth-first search
-// that needs the symbolic goal, each handed to the same optimiser with a feasibility objective, the
-// first that reaches the target returned.
+// iteration budget or the deadline.
+//
+// The STAP-style baseline (paper Sec. V-C, Table III, Fig. 4), precisely:
+//  1. skeletons come from a breadth-first search from symbolic_init over applicable ground operators
+//     (in operator index order, a state seen before is not queued again, at most mcts.max_length
+//     operators), and a skeleton counts when its final state satisfies symbolic_goal (goal states are
+//     not extended) — so the shortest goal-reaching skeletons come first, deterministically;
+//  2. each is handed, in that order, to the same optimiser with the feasibility objective
+//     J = -sum_k ||x̄_kT - x̄_k0|| - lambda ||x̄_KT - x̄_T|| - violations (ObjectiveConfig::PathCost::
+//     euclidean): among the subgoals that satisfy the switch constraints and reach the target it picks
+//     the ones closest to where each step starts in Euclidean configuration space, which is the paper's
+//     "feasible configuration closest to the initialisation";
+//  3. the first skeleton whose result reaches the target is returned (query.solutions > 1 continues to
+//     the next ones); its reported values V_k are the true skill values at those subgoals, so the
+//     cumulative reward can be compared with LSP's.
+// Before optimising, both loops skip skeletons whose structural error bound is above the threshold
+// (PlannerConfig::screen).
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -71,6 +86,9 @@ struct PlannerConfig {
   bool screen = true;
   /// Optimiser overrides (JSON object, see make_optimizer).
   nlohmann::json optimizer_options = nlohmann::json::object();
+  /// Polled between search steps and before each optimiser run: true stops the search as a timeout
+  /// (the daemon passes its request's cancellation); empty = never. Must be thread-safe if shared.
+  std::function<bool()> stop;
 };
 
 struct Solution {
@@ -91,6 +109,10 @@ struct PlanStats {
   int optimizer_calls = 0;
   /// Distinct skeletons rejected by the structural error bound without optimising.
   int screened = 0;
+  /// Time in the optimiser, ms; for TTGO split into TT-cross (approximation) and the rest (inference).
+  double optimizer_ms = 0.0;
+  double approximation_ms = 0.0;
+  double inference_ms = 0.0;
   double elapsed_ms = 0.0;
   /// Time until the first solution, ms; negative when none was found.
   double first_solution_ms = -1.0;

@@ -196,6 +196,9 @@ nlohmann::json result_to_json(const PlanResult& r, const DomainGeometry& g) {
   o["stats"] = {{"iterations", r.stats.iterations},
                 {"optimizer_calls", r.stats.optimizer_calls},
                 {"screened", r.stats.screened},
+                {"optimizer_ms", r.stats.optimizer_ms},
+                {"approximation_ms", r.stats.approximation_ms},
+                {"inference_ms", r.stats.inference_ms},
                 {"elapsed_ms", r.stats.elapsed_ms},
                 {"first_solution_ms", r.stats.first_solution_ms >= 0 ? nlohmann::json(r.stats.first_solution_ms) : nlohmann::json(nullptr)},
                 {"status", r.stats.status}};

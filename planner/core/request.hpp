@@ -9,7 +9,7 @@
 // Poses are (x, y, z, roll, pitch, yaw) in m and rad, the tool (x, y, yaw).
 // Result: {solutions: [{skeleton, actions, subgoals: [{object, end_effector, tool}], values,
 //   objective, final_error, violation, verified}], stats: {iterations, optimizer_calls, screened,
-//   elapsed_ms, first_solution_ms, status}}.
+//   optimizer_ms, approximation_ms, inference_ms, elapsed_ms, first_solution_ms, status}}.
 
 #include <map>
 #include <stdexcept>

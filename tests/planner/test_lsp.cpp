@@ -126,3 +126,19 @@ TEST_CASE("a skill library loads from a store directory", "[lsp]") {
   REQUIRE_THROWS_WITH(load_skill_library(dir, {"pick"}), Catch::Contains("pick"));
   fs::remove_all(dir);
 }
+
+TEST_CASE("a stop request or a passed deadline ends the search as a timeout", "[lsp]") {
+  const auto lib = test::synthetic_library();
+  const PlanningDomain d = load_planning_domain(test::domains_dir() + "/npm");
+  std::mt19937_64 rng(5);
+  PlanQuery q = query_for(d, test::random_target(d.geometry, rng), 1);
+  PlannerConfig c;
+  c.stop = [] { return true; };
+  const PlanResult r = plan(d, lib, q, c);
+  CHECK(r.stats.status == "timeout");
+  CHECK(r.solutions.empty());
+  CHECK(r.stats.optimizer_calls == 0);
+  q.deadline_ms = 1e-6;
+  const PlanResult late = plan(d, lib, q);
+  CHECK(late.stats.status == "timeout");
+}
