@@ -47,6 +47,8 @@ int nesting_depth(std::string_view text, int limit) {
   return deepest;
 }
 
+std::string json_number(double v) { return nlohmann::json(v).dump(); }
+
 }  // namespace
 
 double RequestContext::remaining_ms() const {
@@ -174,10 +176,12 @@ std::optional<nlohmann::json> Dispatcher::handle_request(const nlohmann::json& r
     RequestContext ctx;
     ctx.received = received;
     ctx.cancelled = cancelled;
-    const int deadline_ms = check_range("deadline_ms",
-                                        optional_param<int>(*params, "deadline_ms", config_.default_deadline_ms), 1,
-                                        max_deadline_ms);
-    ctx.deadline = received + std::chrono::milliseconds(deadline_ms);
+    const double deadline_ms = optional_param<double>(*params, "deadline_ms", config_.default_deadline_ms);
+    if (!(deadline_ms > 0.0 && deadline_ms <= max_deadline_ms))
+      throw InvalidParams("deadline_ms", json_number(deadline_ms) + " is outside (0, " +
+                                             std::to_string(max_deadline_ms) + "]");
+    ctx.deadline = received + std::chrono::duration_cast<SteadyClock::duration>(
+                                  std::chrono::duration<double, std::milli>(deadline_ms));
     ctx.check();  // it may have waited in the queue past its deadline, or its client may be gone
 
     nlohmann::json result = handler->second(*params, ctx);

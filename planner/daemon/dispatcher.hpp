@@ -50,7 +50,7 @@ struct DispatcherConfig {
 
 class Dispatcher {
  public:
-  /// Largest deadline_ms a request may ask for (one hour).
+  /// Largest params.deadline_ms a request may ask for (one hour); it may be any number in (0, this].
   static constexpr int max_deadline_ms = 3600000;
   /// Deepest array/object nesting accepted; deeper lines are refused before parsing (invalid_request)
   /// so that no handler ever copies or prints a structure deep enough to exhaust a worker's stack.

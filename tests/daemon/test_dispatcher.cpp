@@ -94,7 +94,7 @@ TEST_CASE("malformed requests get the right error codes and ids", "[daemon][disp
       {R"({"jsonrpc":"2.0","id":13,"method":"echo","params":{"deadline_ms":"soon"}})", rpc_code::invalid_params, 13,
        "deadline_ms"},
       {R"({"jsonrpc":"2.0","id":14,"method":"echo","params":{"deadline_ms":0}})", rpc_code::invalid_params, 14,
-       "deadline_ms: 0 is outside [1, 3600000]"},
+       "deadline_ms: 0.0 is outside (0, 3600000]"},
       {R"({"jsonrpc":"2.0","id":15,"method":"bad_input"})", rpc_code::invalid_params, 15, "target: 7 values"},
       {R"({"jsonrpc":"2.0","id":16,"method":"bug"})", rpc_code::internal_error, 16, "boom"},
       {R"({"jsonrpc":"2.0","id":17,"method":"raw_json_bug"})", rpc_code::internal_error, 17, "internal error"},
@@ -166,6 +166,8 @@ TEST_CASE("deadlines come from params.deadline_ms or the default, and are enforc
   CHECK(f.seen_budget == std::chrono::milliseconds(250));
   f.call(R"({"jsonrpc":"2.0","id":2,"method":"echo"})");
   CHECK(f.seen_budget == std::chrono::milliseconds(5000));
+  f.call(R"({"jsonrpc":"2.0","id":5,"method":"echo","params":{"deadline_ms":2.5}})");
+  CHECK(f.seen_budget == std::chrono::microseconds(2500));
 
   // Received an hour ago with a 5 s budget: it waited past its deadline and must not run.
   const int calls = f.echo_calls;
