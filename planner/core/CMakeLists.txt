@@ -16,9 +16,12 @@ add_library(lsp_planner ${lsp_planner_sources})
 target_include_directories(lsp_planner PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(lsp_planner PUBLIC lsp_pddl lsp_skills lsp_store lsp_tt nlohmann_json::nlohmann_json spdlog::spdlog
                       OpenMP::OpenMP_CXX)
-# Verification rolls out the stored TT policies: it needs common/policy.
+# Verification rolls out the stored TT policies, and the plan/verify service uses it: both need common/policy.
 if(TARGET lsp_policy AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/verification.cpp)
   target_sources(lsp_planner PRIVATE verification.cpp)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/service.cpp)
+    target_sources(lsp_planner PRIVATE service.cpp)
+  endif()
   target_link_libraries(lsp_planner PUBLIC lsp_policy)
   target_compile_definitions(lsp_planner PUBLIC LSP_PLANNER_HAS_POLICY=1)
 endif()

@@ -1,0 +1,141 @@
+#include "planner/core/service.hpp"
+
+#include <cmath>
+#include <set>
+
+#include "planner/core/verification.hpp"
+
+namespace lsp::planner {
+namespace {
+
+// The missing skills of a domain, "" when all are loaded.
+std::string missing_skills(const DomainGeometry& g, const SkillLibrary& lib) {
+  std::string m;
+  for (const auto& s : required_skills(g))
+    if (!lib.count(s)) m += (m.empty() ? "" : ", ") + s;
+  return m;
+}
+
+ExecutorMap executors(const PlanService& s) { return executors_from(s.models); }
+
+bool can_verify(const PlanService& s, const std::vector<std::string>& skills) {
+  for (const auto& k : skills)
+    if (!s.models.count(k)) return false;
+  return true;
+}
+
+nlohmann::json verification_json(const Verification& v) {
+  nlohmann::json steps = nlohmann::json::array();
+  for (const auto& s : v.steps) steps.push_back({{"action", s.action}, {"skill", s.skill}, {"success", s.success}, {"residual", s.residual}});
+  return {{"steps", steps}, {"final_error", v.final_error}, {"verified", v.verified}};
+}
+
+double number(const nlohmann::json& v, const std::string& field, double lo, double hi) {
+  if (!v.is_number()) throw RequestError(field, "expected a number, got " + v.dump());
+  const double x = v.get<double>();
+  if (!std::isfinite(x) || x < lo || x > hi)
+    throw RequestError(field, v.dump() + " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  return x;
+}
+
+}  // namespace
+
+std::shared_ptr<const PlanService> make_plan_service(const std::vector<store::Model>& models,
+                                                     const std::vector<std::filesystem::path>& domain_dirs) {
+  auto s = std::make_shared<PlanService>();
+  for (const auto& m : models) {
+    s->library[m.skill] = m;
+    try {
+      s->models.emplace(m.skill, policy::skill_model_from(m));
+    } catch (const std::exception& e) {
+      s->skipped.push_back("policy of skill '" + m.skill + "' (verification unavailable): " + e.what());
+    }
+  }
+  for (const auto& dir : domain_dirs) {
+    if (!std::filesystem::is_regular_file(dir / "geometry.json") || !std::filesystem::is_regular_file(dir / "problem.pddl")) {
+      s->skipped.push_back("domain '" + dir.filename().string() + "': no geometry.json or problem.pddl, cannot plan in it");
+      continue;
+    }
+    try {
+      PlanningDomain d = load_planning_domain(dir);
+      const std::string name = dir.filename().string();
+      s->domains.emplace(name, std::move(d));
+    } catch (const std::exception& e) {
+      s->skipped.push_back("domain '" + dir.filename().string() + "': " + e.what());
+    }
+  }
+  return s;
+}
+
+nlohmann::json serve_plan(const PlanService& service, const nlohmann::json& params, const std::function<bool()>& stop,
+                          double remaining_ms) {
+  ParsedRequest r = parse_plan_request(params, service.domains);
+  const std::string missing = missing_skills(r.domain->geometry, service.library);
+  if (!missing.empty()) throw RequestError("domain", "skills not in the store: " + missing);
+  if (remaining_ms > 0) r.query.deadline_ms = r.query.deadline_ms ? std::min(*r.query.deadline_ms, remaining_ms) : remaining_ms;
+  PlannerConfig config;
+  config.stop = stop;
+  PlanResult res = plan(*r.domain, service.library, r.query, config);
+  if (r.verify) {
+    const ExecutorMap ex = executors(service);
+    for (auto& s : res.solutions)
+      if (can_verify(service, s.evaluation.skills)) s.verified = verify_solution(r.domain->geometry, s, ex).verified;
+  }
+  nlohmann::json out = result_to_json(res, r.domain->geometry);
+  for (std::size_t i = 0; i < res.solutions.size(); ++i) {
+    nlohmann::json z = nlohmann::json::array();
+    for (Eigen::Index j = 0; j < res.solutions[i].z.size(); ++j) z.push_back(res.solutions[i].z(j));
+    out["solutions"][i]["z"] = z;
+  }
+  return out;
+}
+
+nlohmann::json serve_verify(const PlanService& service, const nlohmann::json& params) {
+  if (!params.is_object()) throw RequestError("params", "expected a JSON object");
+  static const std::set<std::string> own{"actions", "z", "steps", "observation_noise", "disturbance_step", "disturbance_m", "seed"};
+  nlohmann::json plan_part = nlohmann::json::object();
+  for (const auto& [k, v] : params.items()) {
+    if (own.count(k)) continue;
+    if (k != "domain" && k != "initial" && k != "target")
+      throw RequestError(k, "unknown field; allowed: domain, initial, target, actions, z, steps, observation_noise, disturbance_step, "
+                            "disturbance_m, seed");
+    plan_part[k] = v;
+  }
+  const ParsedRequest r = parse_plan_request(plan_part, service.domains);
+  const DomainGeometry& g = r.domain->geometry;
+  if (!params.contains("actions") || !params["actions"].is_array() || params["actions"].empty())
+    throw RequestError("actions", "missing or not a non-empty array of operator names");
+  std::vector<std::string> actions;
+  for (std::size_t i = 0; i < params["actions"].size(); ++i) {
+    const auto& a = params["actions"][i];
+    const std::string f = "actions[" + std::to_string(i) + "]";
+    if (!a.is_string()) throw RequestError(f, "expected an operator name");
+    if (!g.operators.count(a.get<std::string>())) throw RequestError(f, "unknown operator '" + a.get<std::string>() + "' in domain " + g.domain);
+    actions.push_back(a.get<std::string>());
+  }
+  const std::string missing = missing_skills(g, service.library);
+  if (!missing.empty()) throw RequestError("domain", "skills not in the store: " + missing);
+  SkeletonObjective obj(g, service.library, actions, r.query.initial, r.query.target);
+  if (!params.contains("z") || !params["z"].is_array() || static_cast<int>(params["z"].size()) != obj.num_variables())
+    throw RequestError("z", "expected an array of " + std::to_string(obj.num_variables()) + " numbers (the plan's decision vector)");
+  Eigen::VectorXd z(obj.num_variables());
+  for (int j = 0; j < obj.num_variables(); ++j) z(j) = number(params["z"][j], "z[" + std::to_string(j) + "]", -1e6, 1e6);
+  Solution s;
+  s.actions = actions;
+  s.skeleton = actions;
+  s.z = z;
+  s.evaluation = obj.details(z);
+  for (const auto& k : s.evaluation.skills)
+    if (!service.models.count(k)) throw RequestError("actions", "no trained policy loaded for skill '" + k + "'");
+  VerifyConfig vc;
+  if (params.contains("steps")) vc.steps = static_cast<int>(number(params["steps"], "steps", 1, 1e7));
+  if (params.contains("observation_noise")) vc.observation_noise = number(params["observation_noise"], "observation_noise", 0, 1);
+  if (params.contains("disturbance_step")) vc.disturbance_step = static_cast<int>(number(params["disturbance_step"], "disturbance_step", -1, 1e7));
+  if (params.contains("disturbance_m")) vc.disturbance_m = number(params["disturbance_m"], "disturbance_m", -1, 1);
+  if (params.contains("seed")) vc.seed = static_cast<std::uint64_t>(number(params["seed"], "seed", 0, 9.0e15));
+  nlohmann::json out = verification_json(verify_solution(g, s, executors(service), vc));
+  out["planned_final_error"] = s.evaluation.final_error;
+  return out;
+}
+
+}  // namespace lsp::planner

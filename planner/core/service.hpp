@@ -1,0 +1,49 @@
+#pragma once
+// PlanService: what a server needs to answer `plan` and `verify` — the planning domains (PDDL task and
+// geometry), the skill library (value functions) and the skill models rebuilt for rollouts — built once
+// from loaded store models and domain directories, then used read-only by concurrent requests.
+
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "common/policy/skill_model.hpp"
+#include "common/store/model_store.hpp"
+#include "planner/core/planner.hpp"
+#include "planner/core/request.hpp"
+
+namespace lsp::planner {
+
+struct PlanService {
+  std::map<std::string, PlanningDomain> domains;
+  SkillLibrary library;
+  /// Skills whose simulator and TT policy could be rebuilt (needs the trainer's metadata).
+  std::map<std::string, policy::SkillModel> models;
+  /// "what: why" for each domain or model that could not be used.
+  std::vector<std::string> skipped;
+};
+
+/// Builds the service: every model goes into the library, and into `models` when a policy can be rebuilt
+/// from it; every directory with domain.pddl, problem.pddl and geometry.json becomes a domain. Failures
+/// are listed in `skipped`, never thrown.
+std::shared_ptr<const PlanService> make_plan_service(const std::vector<store::Model>& models,
+                                                     const std::vector<std::filesystem::path>& domain_dirs);
+
+/// The `plan` method: a request as in request.hpp; `stop` is polled between search steps;
+/// remaining_ms (> 0) caps deadline_ms. Each solution also carries "z" (its decision vector) for
+/// `verify`. With "verify": true every solution is verified when the models of all its skills are
+/// loaded ("verified" stays null otherwise). Throws RequestError naming the field.
+nlohmann::json serve_plan(const PlanService& service, const nlohmann::json& params, const std::function<bool()>& stop = {},
+                          double remaining_ms = 0.0);
+
+/// The `verify` method: {domain, initial?, target, actions: [...], z: [...], steps?, observation_noise?,
+/// disturbance_step?, disturbance_m?, seed?} (as a plan solution returns them) -> {steps: [{action,
+/// skill, success, residual}], final_error, verified}. Throws RequestError naming the field.
+nlohmann::json serve_verify(const PlanService& service, const nlohmann::json& params);
+
+}  // namespace lsp::planner
