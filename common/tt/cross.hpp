@@ -26,10 +26,11 @@
 //    first right pivots and leave the held-out set. Stop after converged_sweeps consecutive sweeps with
 //    held-out error < eps and unchanged ranks (equal to the last sweep's, or to the last sweep's in the
 //    same direction: the two directions can reveal a bond's rank differently and then alternate).
-//  * Versus two-site TCI with prrLU + rook search (the public C++ library of REFERENCE.md): evaluations
-//    1/(1+|x|^2) 53,550 vs 112,935; exp(-|x|) 153,700 vs 283,701; Ackley 135,250 vs 303,278;
-//    sin(sum x) 7,800 vs 9,335; max rel. error on 10,000 random points <= 3.7e-7 vs <= 3.9e-6, and
-//    4-20x less time. Two-site pays r n r entries per pivot search for one pivot at a time.
+//  * Versus two-site TCI with prrLU + rook search (the public C++ library of REFERENCE.md), seed 0
+//    (20 seeds: range): evaluations 1/(1+|x|^2) 53,550 (44-59k) vs 112,935; exp(-|x|) 153,700
+//    (119-161k) vs 283,701; Ackley 135,250 (125-152k) vs 303,278; sin(sum x) 7,800 vs 9,335; max rel.
+//    error on 10,000 random points <= 6.2e-7 vs <= 3.9e-6; 5-12x less time (1 thread, machine at load
+//    6 on 2 cores). Two-site search pays a rook step per pivot; a one-site fibre yields a whole core.
 // A "sweep" is one pass over all cores in one direction; directions alternate (left-to-right first).
 
 #include <cstdint>
