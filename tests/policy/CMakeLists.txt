@@ -1,0 +1,3 @@
+if(TARGET lsp_policy)
+  lsp_add_test(test_policy SOURCES test_tt_policy.cpp test_rollout.cpp LIBS lsp_policy)
+endif()
