@@ -9,6 +9,9 @@
 //    rank-revealing LU with full pivoting (prrLU), stopped when the largest residual is below
 //    pivot_tol * eps * max|f|. Inside an evaluated fibre a full pivot search costs no evaluations, so
 //    rook search, which saves evaluations on a two-site superblock, has nothing to save here.
+//    prrLU rather than maxvol: rank by SVD (sigma_{r+1} <= tol) plus maxvol on U_r, started from the same
+//    sticky rows, needed 1.3-1.7x more evaluations at equal or lower accuracy over 6 seeds (its swaps
+//    move pivots off the cached fibres), e.g. exp(-|x|) 219k vs 141k on average.
 //  * Sticky pivots: a former pivot is kept while its residual is >= 0.5 x the largest one. Plain
 //    full pivoting re-picks near-equivalent pivots every sweep and invalidates the cached fibres;
 //    sticky pivots cut evaluations 2-2.5x at the same accuracy.
