@@ -6,6 +6,7 @@
 #include <set>
 #include <stdexcept>
 
+#include <omp.h>
 #include <spdlog/spdlog.h>
 
 #include "planner/core/optimizer.hpp"
@@ -184,6 +185,23 @@ PlanResult plan_stap(const PlanningDomain& d, const PlanQuery& q, const PlannerC
   return res;
 }
 
+// Sets the calling thread's OpenMP team size for a scope (nthreads-var is per thread).
+class OmpThreads {
+ public:
+  explicit OmpThreads(int n) : old_(omp_get_max_threads()), set_(n > 0) {
+    if (set_) omp_set_num_threads(n);
+  }
+  ~OmpThreads() {
+    if (set_) omp_set_num_threads(old_);
+  }
+  OmpThreads(const OmpThreads&) = delete;
+  OmpThreads& operator=(const OmpThreads&) = delete;
+
+ private:
+  int old_;
+  bool set_;
+};
+
 }  // namespace
 
 std::vector<std::string> required_skills(const DomainGeometry& geometry) {
@@ -210,6 +228,8 @@ PlanningDomain load_planning_domain(const std::filesystem::path& dir) {
 }
 
 PlanResult plan(const PlanningDomain& domain, const SkillLibrary& library, const PlanQuery& q, const PlannerConfig& config) {
+  if (config.threads < 0) throw std::invalid_argument("planner.threads: must be >= 0, got " + std::to_string(config.threads));
+  const OmpThreads threads(config.threads);
   const auto t0 = Clock::now();
   Termination term;
   term.max_iterations = q.max_iterations;

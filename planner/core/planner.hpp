@@ -86,6 +86,11 @@ struct PlannerConfig {
   bool screen = true;
   /// Optimiser overrides (JSON object, see make_optimizer).
   nlohmann::json optimizer_options = nlohmann::json::object();
+  /// OpenMP threads of this plan's batched evaluations (TT evaluation included), set on the calling
+  /// thread for the call and restored after; 0 leaves the caller's setting. Default 1: a server runs
+  /// requests in parallel on its own workers, and on a busy 2-core machine a second spinning OpenMP
+  /// thread per request was measured to slow a plan from 0.15 s to 6 s; >= 0.
+  int threads = 1;
   /// Polled between search steps and before each optimiser run: true stops the search as a timeout
   /// (the daemon passes its request's cancellation); empty = never. Must be thread-safe if shared.
   std::function<bool()> stop;

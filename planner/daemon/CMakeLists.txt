@@ -27,6 +27,11 @@ if(TARGET lsp_pddl)
   target_link_libraries(lsp_planner_service PUBLIC lsp_pddl)
   target_compile_definitions(lsp_planner_service PUBLIC LSP_HAVE_PDDL=1)
 endif()
+# plan / verify: the planner core with its service (which needs common/policy for verification).
+if(TARGET lsp_planner AND TARGET lsp_policy AND TARGET lsp_store AND TARGET lsp_pddl)
+  target_link_libraries(lsp_planner_service PUBLIC lsp_planner)
+  target_compile_definitions(lsp_planner_service PUBLIC LSP_HAVE_PLANNER=1)
+endif()
 
 add_executable(lsp-plannerd lsp_plannerd_main.cpp)
 target_link_libraries(lsp-plannerd PRIVATE lsp_planner_service CLI11::CLI11)

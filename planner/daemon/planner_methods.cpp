@@ -2,6 +2,9 @@
 
 #include "planner/daemon/params.hpp"
 #include "planner/daemon/rpc_error.hpp"
+#if LSP_HAVE_PLANNER
+#include "planner/core/service.hpp"
+#endif
 
 namespace lsp::planner {
 
@@ -41,8 +44,35 @@ void add_planner_methods(Dispatcher& dispatcher, const Snapshot<PlannerState>& s
     const auto s = current(state);
     return listing(*s, s->domains, params, "domains", "domain");
   });
-  // plan / verify: register here, reading `current(state)` once per request so that a reload during
-  // the request does not change the models under it.
+#if LSP_HAVE_PLANNER
+  // plan / verify read `current(state)` once per request so that a reload during the request does not
+  // change the models under it. The planner's RequestError names the field: it becomes invalid_params.
+  auto service = [](const PlannerState& s) -> const PlanService& {
+    if (!s.plan_service) throw RpcError(rpc_code::not_ready, "the plan service is not loaded");
+    return *s.plan_service;
+  };
+  auto as_invalid = [](const RequestError& e) {
+    const std::string what = e.what();
+    const std::string prefix = e.field() + ": ";
+    return InvalidParams(e.field(), what.compare(0, prefix.size(), prefix) == 0 ? what.substr(prefix.size()) : what);
+  };
+  dispatcher.add("plan", [&state, service, as_invalid](const nlohmann::json& params, const RequestContext& ctx) {
+    const auto s = current(state);
+    try {
+      return serve_plan(service(*s), params, [&ctx] { return ctx.should_stop(); }, ctx.remaining_ms());
+    } catch (const RequestError& e) {
+      throw as_invalid(e);
+    }
+  });
+  dispatcher.add("verify", [&state, service, as_invalid](const nlohmann::json& params, const RequestContext&) {
+    const auto s = current(state);
+    try {
+      return serve_verify(service(*s), params);
+    } catch (const RequestError& e) {
+      throw as_invalid(e);
+    }
+  });
+#endif
 }
 
 }  // namespace lsp::planner

@@ -164,6 +164,17 @@ std::shared_ptr<const PlannerState> load_planner_state(const PlannerStateOptions
     for (const auto& f : failures) spdlog::warn("skipped: {}", f);
     state->skipped = std::move(failures);
   }
+#if LSP_HAVE_PLANNER
+  {
+    // Planning needs the geometry of a domain as well; what cannot be planned in is logged, not fatal.
+    std::vector<lsp::store::Model> models;
+    for (const auto& s : state->skills) models.push_back(s.model);
+    std::vector<fs::path> dirs;
+    for (const auto& d : state->domains) dirs.push_back(d.dir);
+    state->plan_service = make_plan_service(models, dirs);
+    for (const auto& k : state->plan_service->skipped) spdlog::info("plan service: {}", k);
+  }
+#endif
   state->loaded_at = std::chrono::system_clock::now();
   spdlog::info("loaded {} skill(s) from '{}' and {} domain(s) from '{}' (generation {})", state->skills.size(),
                options.store_dir.string(), state->domains.size(), options.domains_dir.string(), generation);

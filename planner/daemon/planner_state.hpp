@@ -19,6 +19,9 @@
 #include "planner/pddl/domain.hpp"
 #include "planner/pddl/task.hpp"
 #endif
+#if LSP_HAVE_PLANNER
+#include "planner/core/service.hpp"
+#endif
 
 namespace lsp::planner {
 
@@ -63,6 +66,10 @@ struct PlannerState {
   std::chrono::system_clock::time_point loaded_at{};
   /// 1 for the state loaded at start, +1 per successful reload.
   std::uint64_t generation = 0;
+#if LSP_HAVE_PLANNER
+  /// The domains that have a geometry.json and the skill library, for `plan` and `verify`.
+  std::shared_ptr<const PlanService> plan_service;
+#endif
 
   /// nullptr if absent.
   const LoadedSkill* find_skill(const std::string& name) const;
