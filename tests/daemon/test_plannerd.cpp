@@ -83,7 +83,9 @@ TEST_CASE("status round trip on a socket of mode 0600", "[daemon][integration]")
 
 TEST_CASE("malformed input gets its JSON-RPC error and the daemon carries on", "[daemon][integration]") {
   TempDir dir;
-  Daemon d(dir, dir.file("d.sock"), {"--idle-timeout-ms", "300"});
+  // Idle timeout short enough for the idle case, long enough that no active test connection sits idle
+  // that long between its round trips even on a loaded machine.
+  Daemon d(dir, dir.file("d.sock"), {"--idle-timeout-ms", "1500"});
   REQUIRE(d.start());
 
   SECTION("each bad line on one connection, each followed by a good request") {

@@ -154,7 +154,7 @@ TEST_CASE("two workers serve two clients at the same time", "[daemon][server]") 
 TEST_CASE("a client that never reads its replies holds no worker and is closed when idle", "[daemon][server]") {
   TempDir dir;
   Board board;
-  Running r(dir.file("s.sock"), board, 1, /*idle_timeout_ms=*/500);
+  Running r(dir.file("s.sock"), board, 1, /*idle_timeout_ms=*/1500);
   Connection greedy(dir.file("s.sock"));
   std::string many;
   for (int i = 0; i < 50; ++i) many += request(i, "big").dump() + "\n";
