@@ -4,11 +4,14 @@
 #include <cmath>
 #include <random>
 
+#include <omp.h>
+
 #include <catch2/catch.hpp>
 
 #include "common/policy/rollout.hpp"
 #include "common/skills/push.hpp"
 #include "common/skills/skill.hpp"
+#include "common/tt/tensor_train.hpp"
 #include "trainer/rl/continuous_actions.hpp"
 #include "trainer/rl/ppo.hpp"
 #include "trainer/rl/rl_agent.hpp"
@@ -123,6 +126,12 @@ TEST_CASE("RL configs are validated with the field, value and range", "[rl]") {
   ppo.envs = 0;
   REQUIRE_THROWS_WITH(lsp::trainer::train_ppo(skill, ppo), Catch::Contains("envs = 0") && Catch::Contains("[1, 65536]"));
   REQUIRE_THROWS_WITH(lsp::trainer::sac_profile("fast"), Catch::Contains("'fast'") && Catch::Contains("quick, paper"));
+  REQUIRE_THROWS_WITH(lsp::trainer::ppo_profile("quick", "juggle"), Catch::Contains("'juggle'") && Catch::Contains("pivot"));
+  for (const auto& name : lsp::skills::skill_names())
+    for (const char* profile : {"quick", "paper"}) {
+      CHECK_NOTHROW(lsp::trainer::validate(lsp::trainer::sac_profile(profile, name)));
+      CHECK_NOTHROW(lsp::trainer::validate(lsp::trainer::ppo_profile(profile, name)));
+    }
   REQUIRE_THROWS_WITH(lsp::trainer::RlAgent().value(PointBatch::Zero(1, 1)), Catch::Contains("before training"));
 }
 
@@ -154,6 +163,19 @@ TEST_CASE("SAC learns the 1-D integrator in a few thousand steps", "[rl]") {
   CHECK(r > r_untrained);
   CHECK(closes_half_the_gap(r, r0, r_best));
   check_critic(agent);
+
+  // evaluate_agent draws the same starts as trainer::evaluate does for TTPI: same success and return.
+  lsp::trainer::EvalConfig ec;
+  ec.starts = 64;
+  ec.pairs = 64;
+  ec.rollout.steps = kHorizon;
+  const lsp::trainer::EvalResult mine = lsp::trainer::evaluate_agent(skill, agent, ec);
+  const lsp::tt::TensorTrain flat = lsp::tt::TensorTrain::constant(skill.state_grid().sizes(), 0.0);
+  const lsp::trainer::EvalResult ttpi_way = lsp::trainer::evaluate(skill, agent.policy_function(), flat, ec);
+  CHECK(mine.success_rate == ttpi_way.success_rate);
+  CHECK(mine.mean_return == ttpi_way.mean_return);
+  CHECK(mine.value_prediction >= 0.0);
+  CHECK(mine.value_prediction <= 1.0);
 }
 
 TEST_CASE("PPO learns the 1-D integrator in 40k steps", "[rl]") {
@@ -189,7 +211,10 @@ TEST_CASE("SAC runs are reproducible for a seed", "[rl]") {
   c.env_steps = 300;
   c.replay_ratio = 0.5;
   c.seed = 11;
+  c.threads = 1;
+  const int omp_threads = omp_get_max_threads();
   const lsp::trainer::RlAgent a = lsp::trainer::train_sac(skill, c);
+  CHECK(omp_get_max_threads() == omp_threads);  // the libtorch thread setting does not leak out
   const lsp::trainer::RlAgent b = lsp::trainer::train_sac(skill, c);
   const PointBatch x = eval_starts();
   PointBatch ua, ub;

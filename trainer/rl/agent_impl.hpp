@@ -64,6 +64,23 @@ struct PpoActorImpl : torch::nn::Module {
 };
 TORCH_MODULE(PpoActor);
 
+/// Sets libtorch's intra-op thread count for a scope and restores the previous one: with the OpenMP
+/// backend that count is OpenMP's process-wide default, which the rest of the program (rollouts, TTPI)
+/// must get back.
+class TorchThreads {
+ public:
+  explicit TorchThreads(int threads) : saved_(torch::get_num_threads()) { torch::set_num_threads(threads); }
+  ~TorchThreads() { torch::set_num_threads(saved_); }
+  TorchThreads(const TorchThreads&) = delete;
+  TorchThreads& operator=(const TorchThreads&) = delete;
+
+ private:
+  int saved_;
+};
+
+/// Throws std::invalid_argument unless skill is empty or one of skills::skill_names() (what: the caller).
+void check_profile_skill(const std::string& what, const std::string& skill);
+
 inline constexpr double kLogSqrt2Pi = 0.91893853320467274178;  // log(sqrt(2 pi))
 
 }  // namespace lsp::trainer::detail

@@ -33,7 +33,7 @@ int main(int argc, char** argv) {
   app.add_option("--env-steps", env_steps, "Training budget, environment transitions (default: the profile's)");
   app.add_option("--envs", envs, "Episodes simulated in parallel (default: the profile's)");
   app.add_option("--horizon", horizon,
-                 "Training episode length, steps (default: quick = the TTPI evaluation horizon of the skill, paper = 1e4)");
+                 "Training episode length, steps (default: the profile's: quick 200, paper 1e4)");
   app.add_option("--threads", threads, "libtorch intra-op threads, [1, 256] (default 1)");
   app.add_option("--seed", seed, "Seed of the training run (default 1); evaluation uses the profile's seed");
   app.add_option("--starts", starts, "Evaluation starts for the success rate (default: the profile's, 1000 for paper)");
@@ -53,7 +53,6 @@ int main(int argc, char** argv) {
     trainer::validate(eval);
 
     auto apply = [&](trainer::RlRunConfig& c) {
-      if (profile == "quick") c.horizon = eval.rollout.steps;
       if (env_steps > 0) c.env_steps = env_steps;
       if (envs > 0) c.envs = envs;
       if (horizon > 0) c.horizon = horizon;
@@ -63,12 +62,12 @@ int main(int argc, char** argv) {
     trainer::RlAgent agent;
     nlohmann::json config;
     if (method == "sac") {
-      trainer::SacConfig c = trainer::sac_profile(profile);
+      trainer::SacConfig c = trainer::sac_profile(profile, skill_name);
       apply(c);
       config = {{"env_steps", c.env_steps}, {"envs", c.envs}, {"horizon", c.horizon}, {"replay_ratio", c.replay_ratio}};
       agent = trainer::train_sac(*skill, c);
     } else {
-      trainer::PpoConfig c = trainer::ppo_profile(profile);
+      trainer::PpoConfig c = trainer::ppo_profile(profile, skill_name);
       apply(c);
       config = {{"env_steps", c.env_steps}, {"envs", c.envs}, {"horizon", c.horizon}, {"rollout_steps", c.rollout_steps}};
       agent = trainer::train_ppo(*skill, c);

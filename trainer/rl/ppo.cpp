@@ -16,12 +16,16 @@
 
 namespace lsp::trainer {
 
-PpoConfig ppo_profile(const std::string& profile) {
+PpoConfig ppo_profile(const std::string& profile, const std::string& skill) {
+  detail::check_profile_skill("ppo_profile", skill);
   PpoConfig c;
   if (profile == "quick") {
+    // 16 parallel episodes of 200 steps, 2048 transitions per iteration. Measured on 2 shared cores:
+    // 1e5 steps (~20-25 s) solve pivot, pull, pick and place; push is not solved at 2e5 or 4e5 either
+    // (success <= 0.015 with a fixed face), so every skill gets the same budget.
     c.env_steps = 100000;
     c.envs = 16;
-    c.horizon = 250;
+    c.horizon = 200;
     c.rollout_steps = 128;
     return c;
   }
@@ -58,7 +62,7 @@ RlAgent train_ppo(const skills::Skill& skill, const PpoConfig& c) {
   validate(c);
   const auto t0 = std::chrono::steady_clock::now();
   torch::manual_seed(c.seed);
-  torch::set_num_threads(c.threads);
+  const detail::TorchThreads threads(c.threads);
   std::mt19937_64 rng(c.seed);
 
   auto m = std::make_unique<RlAgent::Impl>(RlAgent::Kind::ppo, skill, c.reward_scale);

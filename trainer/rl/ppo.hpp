@@ -32,15 +32,17 @@ struct PpoConfig : RlRunConfig {
   double initial_log_std = 0.0;
 };
 
-/// Budgets: "quick" and "paper" (Stable-Baselines3 defaults the paper used: 2048 transitions per
-/// iteration, horizon 1e4). Throws std::invalid_argument naming the profile and the allowed ones.
-PpoConfig ppo_profile(const std::string& profile);
+/// Budgets per profile and skill: "quick" (well under a minute per skill on 2 cores) and "paper" (Stable-Baselines3 defaults the paper used: one environment, 2048 transitions per
+/// iteration, horizon 1e4). skill: one of skills::skill_names(), or empty for the generic budget.
+/// Throws std::invalid_argument naming the unknown profile or skill and the allowed ones.
+PpoConfig ppo_profile(const std::string& profile, const std::string& skill = "");
 
 /// Throws std::invalid_argument naming the field, the bad value and the allowed range.
 void validate(const PpoConfig& config);
 
 /// Trains PPO on skill (its continuous actions; see ContinuousActions). Deterministic for a given
-/// config; sets torch::manual_seed and torch::set_num_threads (process-wide libtorch state).
+/// config; sets torch::manual_seed (global libtorch state) and the libtorch thread count for the run
+/// (restored afterwards).
 RlAgent train_ppo(const skills::Skill& skill, const PpoConfig& config);
 
 }  // namespace lsp::trainer

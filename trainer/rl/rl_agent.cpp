@@ -99,6 +99,16 @@ torch::Tensor PpoActorImpl::log_prob(const torch::Tensor& mu, const torch::Tenso
   return (-0.5 * ((a - mu) * torch::exp(-log_std)).pow(2) - log_std - kLogSqrt2Pi).sum(1);
 }
 
+void check_profile_skill(const std::string& what, const std::string& skill) {
+  if (skill.empty()) return;
+  std::string allowed;
+  for (const auto& n : skills::skill_names()) {
+    if (n == skill) return;
+    allowed += (allowed.empty() ? "" : ", ") + n;
+  }
+  throw std::invalid_argument(what + ": unknown skill '" + skill + "'; allowed: " + allowed + " or empty (generic budget)");
+}
+
 torch::Tensor PpoActorImpl::entropy() const { return (log_std + 0.5 + kLogSqrt2Pi).sum(); }
 
 }  // namespace detail

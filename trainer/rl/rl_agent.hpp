@@ -36,7 +36,7 @@ struct RlRunConfig {
   /// Seed of torch::manual_seed (network initialisation, action noise) and of the std::mt19937_64 that
   /// draws start states, replay samples and minibatches.
   std::uint64_t seed = 1;
-  /// torch::set_num_threads during training (intra-op threads; process-wide in libtorch); [1, 256].
+  /// libtorch intra-op threads during training (the previous count is restored afterwards); [1, 256].
   int threads = 1;
 };
 

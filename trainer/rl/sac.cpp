@@ -76,12 +76,17 @@ std::vector<torch::Tensor> joined(const std::vector<torch::Tensor>& a, const std
 
 }  // namespace
 
-SacConfig sac_profile(const std::string& profile) {
+SacConfig sac_profile(const std::string& profile, const std::string& skill) {
+  detail::check_profile_skill("sac_profile", skill);
   SacConfig c;
   if (profile == "quick") {
-    c.env_steps = 20000;
+    // 16 parallel episodes of 200 steps (many distinct starts per minute), a gradient step every
+    // 4 transitions. Measured on 2 shared cores: 20k steps (~35 s) solve pivot and pull; the 6-D
+    // pick/place need 40k (~100 s; 20k: success 0). Push is not solved at 40k either (success 0 with a
+    // fixed face), so it keeps the generic budget.
+    c.env_steps = (skill == "pick" || skill == "place") ? 40000 : 20000;
     c.envs = 16;
-    c.horizon = 250;
+    c.horizon = 200;
     c.replay_ratio = 0.25;
     return c;
   }
@@ -118,7 +123,7 @@ RlAgent train_sac(const skills::Skill& skill, const SacConfig& c) {
   validate(c);
   const auto t0 = std::chrono::steady_clock::now();
   torch::manual_seed(c.seed);
-  torch::set_num_threads(c.threads);
+  const detail::TorchThreads threads(c.threads);
   std::mt19937_64 rng(c.seed);
 
   auto m = std::make_unique<RlAgent::Impl>(RlAgent::Kind::sac, skill, c.reward_scale);

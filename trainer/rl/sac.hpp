@@ -30,17 +30,19 @@ struct SacConfig : RlRunConfig {
   double target_entropy_per_dim = -1.0;
 };
 
-/// Budgets: "quick" (minutes per skill on 2 cores, for `lsp-bench skills --profile quick`) and "paper"
-/// (Stable-Baselines3 defaults the paper used: replay ratio 1, horizon 1e4). Throws
-/// std::invalid_argument naming the profile and the allowed ones.
-SacConfig sac_profile(const std::string& profile);
+/// Budgets per profile and skill: "quick" (about a minute per skill on 2 cores, for `lsp-bench skills
+/// --profile quick`; more steps for the 6-D pick/place) and "paper" (Stable-Baselines3
+/// defaults the paper used: one environment, replay ratio 1, horizon 1e4). skill: one of
+/// skills::skill_names(), or empty for the generic budget. Throws std::invalid_argument naming the
+/// unknown profile or skill and the allowed ones.
+SacConfig sac_profile(const std::string& profile, const std::string& skill = "");
 
 /// Throws std::invalid_argument naming the field, the bad value and the allowed range.
 void validate(const SacConfig& config);
 
 /// Trains SAC on skill (its continuous actions; see ContinuousActions). Deterministic for a given
-/// config (seeded; threads = 1 gives bitwise-reproducible runs). Sets torch::manual_seed and
-/// torch::set_num_threads (process-wide libtorch state).
+/// config (seeded; threads = 1 gives bitwise-reproducible runs). Sets torch::manual_seed (global
+/// libtorch state) and the libtorch thread count for the run (restored afterwards).
 RlAgent train_sac(const skills::Skill& skill, const SacConfig& config);
 
 }  // namespace lsp::trainer
