@@ -1,0 +1,97 @@
+// lsp-train's bad-input errors: exit code 2 and one line naming the flag and the allowed range.
+#include <catch2/catch.hpp>
+
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "tests/trainer/temp_dir.hpp"
+
+namespace {
+
+struct Run {
+  int code = -1;
+  std::string err;
+};
+
+Run run(const std::string& args, const std::filesystem::path& dir) {
+  const auto err_file = dir / "stderr.txt";
+  const std::string cmd = std::string(LSP_TRAIN_BINARY) + " " + args + " >/dev/null 2>" + err_file.string();
+  const int status = std::system(cmd.c_str());
+  Run r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream f(err_file);
+  std::stringstream s;
+  s << f.rdbuf();
+  r.err = s.str();
+  return r;
+}
+
+int lines(const std::string& s) {
+  int n = 0;
+  for (char c : s) n += c == '\n';
+  return n;
+}
+
+}  // namespace
+
+TEST_CASE("lsp-train exits 2 with a one-line message on bad input", "[lsp-train]") {
+  const lsp::test::TempDir dir("cli");
+  const std::string store = " --store " + (dir.path() / "store").string();
+  struct Case {
+    std::string args, expect;
+  };
+  const Case cases[] = {
+      {"train shove" + store, "unknown skill 'shove'; allowed: push, pivot, pull, pick, place, all"},
+      {"train push --eps 0" + store, "--eps = 0"},
+      {"train push --eps -1" + store, "allowed > 0"},
+      {"train push --rmax 0" + store, "--rmax = 0 is out of range; allowed >= 1"},
+      {"train push --nodes 1" + store, "--nodes = 1 is out of range; allowed [2, 100000]"},
+      {"train push --profile fast" + store, "--profile"},
+      {"train push --threads -3" + store, "--threads = -3"},
+      {"eval shove" + store, "unknown skill 'shove'"},
+      {"eval push --format xml" + store, "--format = 'xml'"},
+      {"train push --eps abc" + store, "--eps"},
+  };
+  for (const auto& c : cases) {
+    INFO(c.args);
+    const Run r = run(c.args, dir.path());
+    CHECK(r.code == 2);
+    CHECK(lines(r.err) == 1);
+    CHECK(r.err.find(c.expect) != std::string::npos);
+  }
+}
+
+TEST_CASE("lsp-train refuses an unwritable store before training", "[lsp-train]") {
+  const lsp::test::TempDir dir("cli-store");
+  // A path below a regular file can be neither created nor written (whatever the user's privileges).
+  std::ofstream(dir.path() / "file") << "x";
+  const Run r = run("train pivot --profile tiny --store " + (dir.path() / "file" / "store").string(), dir.path());
+  CHECK(r.code == 2);
+  CHECK(lines(r.err) == 1);
+  CHECK(r.err.find("--store") != std::string::npos);
+  // A missing store for eval is also caller input.
+  const Run e = run("eval pivot --store " + (dir.path() / "nowhere").string(), dir.path());
+  CHECK(e.code == 2);
+  CHECK(e.err.find("--store") != std::string::npos);
+}
+
+TEST_CASE("lsp-train trains, evaluates, lists and shows a tiny pivot model", "[lsp-train][slow]") {
+  const lsp::test::TempDir dir("cli-run");
+  const std::string store = " --store " + (dir.path() / "store").string();
+  REQUIRE(run("train pivot --profile tiny --seed 3" + store, dir.path()).code == 0);
+  const auto out = dir.path() / "eval.json";
+  const std::string cmd = std::string(LSP_TRAIN_BINARY) + " eval pivot --starts 50 --pairs 50 --format json" + store + " >" + out.string() + " 2>/dev/null";
+  REQUIRE(std::system(cmd.c_str()) == 0);
+  std::ifstream f(out);
+  std::string json((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  for (const char* key : {"\"skill\":\"pivot\"", "\"success_rate\"", "\"value_prediction\"", "\"starts\":50", "\"pairs\":50", "\"train_seconds\""}) {
+    INFO(json);
+    CHECK(json.find(key) != std::string::npos);
+  }
+  CHECK(run("info pivot" + store, dir.path()).code == 0);
+  CHECK(run("list" + store, dir.path()).code == 0);
+}

@@ -1,0 +1,146 @@
+// TTPI against exact dynamic programming on the grid integrator (dynamics land on grid nodes, so the
+// tabular MDP on the grid is exactly the one TTPI approximates).
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <vector>
+
+#include "tests/policy/integrator_skill.hpp"
+#include "trainer/ttpi/ttpi.hpp"
+
+using namespace lsp;
+
+namespace {
+
+struct Dp {
+  std::vector<double> value;    // per state node, reward units (sum_t gamma^t r)
+  std::vector<int> best;        // per state node: index of the greedy action (row of `actions`)
+  tt::PointBatch states, actions;
+};
+
+// `backups` exact Bellman optimality backups from V = 0 on the grid, then the greedy policy.
+Dp value_iteration(const test::IntegratorSkill& s, int backups) {
+  const tt::Grid& sg = s.state_grid();
+  const tt::Grid& ag = s.action_grid();
+  const int n = sg.axis(0).size(), ns = n * n, na = 9;
+  Dp dp;
+  tt::IndexBatch si(ns, 2), ai(na, 2);
+  for (int i = 0; i < ns; ++i) si.row(i) << i / n, i % n;
+  for (int j = 0; j < na; ++j) ai.row(j) << j / 3, j % 3;
+  dp.states = sg.values(si);
+  dp.actions = ag.values(ai);
+  // Successor node and reward of every (state, action).
+  std::vector<int> next(ns * na);
+  std::vector<double> rew(ns * na);
+  for (int j = 0; j < na; ++j) {
+    tt::PointBatch u = dp.actions.row(j).replicate(ns, 1), xn;
+    Eigen::VectorXd r(ns);
+    s.step(dp.states, u, xn);
+    s.reward(dp.states, u, r);
+    const tt::IndexBatch ni = sg.nearest(xn);
+    for (int i = 0; i < ns; ++i) {
+      next[i * na + j] = ni(i, 0) * n + ni(i, 1);
+      rew[i * na + j] = r(i);
+    }
+  }
+  dp.value.assign(ns, 0.0);
+  dp.best.assign(ns, 0);
+  auto greedy = [&](const std::vector<double>& v, int i, int* arg) {
+    double q_best = -1e300;
+    for (int j = 0; j < na; ++j) {
+      const double q = rew[i * na + j] + s.gamma() * v[next[i * na + j]];
+      if (q > q_best) q_best = q, *arg = j;
+    }
+    return q_best;
+  };
+  for (int b = 0; b < backups; ++b) {
+    std::vector<double> v(ns);
+    int arg;
+    for (int i = 0; i < ns; ++i) v[i] = greedy(dp.value, i, &arg);
+    dp.value = v;
+  }
+  for (int i = 0; i < ns; ++i) greedy(dp.value, i, &dp.best[i]);
+  return dp;
+}
+
+}  // namespace
+
+TEST_CASE("TTPI value and policy match exact value iteration on a grid integrator", "[ttpi]") {
+  const double gamma = 0.8;
+  const int iterations = 30;
+  const test::IntegratorSkill skill(11, gamma);
+
+  trainer::TtpiConfig c;
+  c.iterations = iterations;
+  c.value_cross.eps = 1e-10;
+  c.advantage_cross.eps = 1e-10;
+  c.value_round = 0.0;
+  c.advantage_round = 0.0;
+  c.policy.top_k = 9;  // every action multi-index: the argmax over actions is exact
+  c.policy.refine = false;  // the TT argmax itself, no lookahead
+  c.validation_starts = 0;
+  c.seed = 5;
+  const trainer::TtpiResult res = trainer::train_ttpi(skill, c);
+  REQUIRE(res.iterations == iterations);
+  REQUIRE(res.history.size() == static_cast<std::size_t>(iterations + 1));
+
+  // With V_0 = 0, the initial policy (argmax of the reward) is greedy for V_0, and every later policy
+  // is greedy for the V it was built from, so TTPI's V_N is exactly N value-iteration backups, T^N 0,
+  // up to the TT error. V (rank <= 2: it is a sum of a function of x and one of y) and A (rank <= 6)
+  // are far below rmax, so the cross is exact up to its stopping test: each backup adds at most
+  // eps * max|f|, and errors shrink by gamma per backup, giving at most eps max|V| / (1 - gamma).
+  // The greedy actions are separated by >= 0.01 |v| (the action cost), far above that error, so the
+  // policies agree and no other error enters.
+  const Dp n_backups = value_iteration(skill, iterations);
+  const Dp converged = value_iteration(skill, 400);  // gamma^400 ~ 1e-39: V* to round-off
+  const Eigen::VectorXd v_tt = res.value_scale * res.value.eval(skill.state_grid(), n_backups.states);
+  double v_max = 0.0;
+  for (double v : converged.value) v_max = std::max(v_max, std::abs(v));
+  const double cross_tol = 1e-10 * v_max / (1.0 - gamma) + 1e-12 * v_max;  // + round-off of the sums
+  const double tail = std::pow(gamma, iterations) * v_max;                  // |T^N 0 - V*| <= gamma^N |V*|
+  for (Eigen::Index i = 0; i < v_tt.size(); ++i) {
+    CHECK(v_tt(i) == Approx(n_backups.value[i]).margin(cross_tol));
+    CHECK(v_tt(i) == Approx(converged.value[i]).margin(tail + cross_tol));
+  }
+
+  // The TT policy at every grid state is the DP argmax (greedy for the same V_N, which here is also the
+  // greedy policy of V*: gamma^N |V*| ~ 1e-3 |V*| is below the action gaps).
+  tt::PointBatch u;
+  res.policy.act(n_backups.states, u);
+  int differ_from_converged = 0;
+  for (Eigen::Index i = 0; i < u.rows(); ++i) {
+    CHECK(u.row(i) == n_backups.actions.row(n_backups.best[i]));
+    differ_from_converged += n_backups.best[i] != converged.best[i];
+  }
+  CHECK(differ_from_converged == 0);
+}
+
+TEST_CASE("TTPI refuses bad configurations with the field and range", "[ttpi]") {
+  const test::IntegratorSkill skill(5, 0.9);
+  trainer::TtpiConfig c;
+  c.iterations = 0;
+  REQUIRE_THROWS_WITH(trainer::train_ttpi(skill, c), Catch::Contains("iterations = 0") && Catch::Contains("[1, 100000]"));
+  c = {};
+  c.value_cross.eps = 0.0;
+  REQUIRE_THROWS_WITH(trainer::train_ttpi(skill, c), Catch::Contains("value_cross.eps"));
+  c = {};
+  c.advantage_cross.rmax = 0;
+  REQUIRE_THROWS_WITH(trainer::train_ttpi(skill, c), Catch::Contains("advantage_cross.rmax = 0"));
+}
+
+TEST_CASE("TTPI stops when the callback says so and keeps the last completed iteration", "[ttpi]") {
+  const test::IntegratorSkill skill(7, 0.9);
+  trainer::TtpiConfig c;
+  c.iterations = 10;
+  c.validation_starts = 4;
+  int calls = 0;
+  const trainer::TtpiResult res = trainer::train_ttpi(skill, c, [&](const trainer::IterationStats& s, const trainer::TtpiResult& r) {
+    ++calls;
+    CHECK(r.iterations == s.iteration);
+    return s.iteration < 2;
+  });
+  CHECK(calls == 3);  // iterations 0, 1, 2
+  CHECK(res.iterations == 2);
+  CHECK(res.stopped);
+  CHECK(res.history.size() == 3);
+}

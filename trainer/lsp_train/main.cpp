@@ -1,0 +1,270 @@
+// lsp-train: trains skills with TTPI into the model store (train), evaluates a stored skill (eval),
+// prints a stored model's metadata (info) and lists the store (list). Exit codes: 0 success, 2 bad
+// input (one-line message naming the flag and the allowed range), 1 any other failure.
+
+#include <omp.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include "common/policy/skill_model.hpp"
+#include "common/skills/skill.hpp"
+#include "common/store/model_store.hpp"
+#include "trainer/ttpi/metrics.hpp"
+#include "trainer/ttpi/profiles.hpp"
+#include "trainer/ttpi/skill_store.hpp"
+
+namespace fs = std::filesystem;
+using namespace lsp;
+
+namespace {
+
+/// Bad caller input: reported as one line, exit code 2.
+struct InputError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+volatile std::sig_atomic_t g_interrupted = 0;
+
+extern "C" void on_sigint(int) {
+  g_interrupted = 1;
+  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C ends the process at once
+}
+
+void check_skill(const std::string& skill, bool allow_all) {
+  for (const auto& n : skills::skill_names())
+    if (n == skill) return;
+  if (allow_all && skill == "all") return;
+  std::string allowed;
+  for (const auto& n : skills::skill_names()) allowed += (allowed.empty() ? "" : ", ") + n;
+  throw InputError("SKILL: unknown skill '" + skill + "'; allowed: " + allowed + (allow_all ? ", all" : ""));
+}
+
+void set_threads(int threads) {
+  if (threads < 0 || threads > 1024) throw InputError("--threads = " + std::to_string(threads) + " is out of range; allowed [0, 1024] (0 = all cores)");
+  if (threads > 0) omp_set_num_threads(threads);
+}
+
+// Creates the store directory if needed and proves it writable by creating and removing a file.
+void check_writable_store(const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (!fs::is_directory(dir)) throw InputError("--store: '" + dir.string() + "' is not a directory and cannot be created");
+  const fs::path probe = dir / (".lsp-train-probe." + std::to_string(static_cast<long>(::getpid())));
+  {
+    std::ofstream f(probe);
+    if (!f || !(f << "x") || !f.flush()) {
+      fs::remove(probe, ec);
+      throw InputError("--store: directory '" + dir.string() + "' is not writable; need a writable directory");
+    }
+  }
+  fs::remove(probe, ec);
+}
+
+void check_store_dir(const fs::path& dir) {
+  if (!fs::is_directory(dir)) throw InputError("--store: '" + dir.string() + "' is not a directory");
+}
+
+int run_train(const std::string& skill, const fs::path& store, const trainer::TrainRequest& req, int threads) {
+  check_skill(skill, true);
+  set_threads(threads);
+  const std::vector<std::string> names = skill == "all" ? skills::skill_names() : std::vector<std::string>{skill};
+  // Validate every flag before touching the store or training anything.
+  try {
+    for (const auto& n : names) trainer::resolve_profile(n, req);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(e.what());
+  }
+  check_writable_store(store);
+  std::signal(SIGINT, on_sigint);
+  const auto outcomes = trainer::train_skills(names, store, req, [] {
+    if (g_interrupted) spdlog::warn("interrupted: stopping after the current iteration");
+    return g_interrupted != 0;
+  });
+  std::signal(SIGINT, SIG_DFL);
+  double total = 0.0;
+  for (const auto& o : outcomes) {
+    if (o.shared_from.empty()) total += o.train_seconds;
+    std::string what = o.saved ? "saved " + o.file.string() : "not saved (old file untouched)";
+    if (!o.shared_from.empty()) what += " (shared from " + o.shared_from + ")";
+    std::string metrics;
+    if (o.eval)
+      metrics = fmt::format(", success {:.3f}, value prediction {:.3f}", o.eval->success_rate, o.eval->value_prediction);
+    std::printf("%-6s %3d iterations %7.1f s%s%s: %s\n", o.skill.c_str(), o.iterations, o.train_seconds, metrics.c_str(),
+                o.stopped ? " (stopped early)" : "", what.c_str());
+  }
+  std::printf("total training time %.1f s\n", total);
+  return g_interrupted ? 130 : 0;
+}
+
+int run_eval(const std::string& skill, const fs::path& store, std::optional<int> starts, std::optional<int> pairs, std::optional<std::uint64_t> seed,
+             const std::string& format, int threads) {
+  check_skill(skill, false);
+  set_threads(threads);
+  if (format != "text" && format != "json") throw InputError("--format = '" + format + "' is not allowed; allowed: text, json");
+  if (starts && (*starts < 0 || *starts > 10000000)) throw InputError("--starts = " + std::to_string(*starts) + " is out of range; allowed [0, 1e7]");
+  if (pairs && (*pairs < 0 || *pairs > 10000000)) throw InputError("--pairs = " + std::to_string(*pairs) + " is out of range; allowed [0, 1e7]");
+  check_store_dir(store);
+  const policy::SkillModel m = policy::load_skill_model(store, skill);
+  trainer::EvalConfig cfg;
+  cfg.starts = 1000;
+  cfg.pairs = 1000;
+  if (m.metadata.contains("evaluation")) cfg = trainer::eval_config_from_json(m.metadata["evaluation"], cfg);
+  cfg.starts = starts.value_or(1000);
+  cfg.pairs = pairs.value_or(1000);
+  if (seed) cfg.seed = *seed;
+  const trainer::EvalResult r = trainer::evaluate(*m.skill, m.policy_function(), m.value, cfg);
+  const nlohmann::json metrics = m.metadata.value("metrics", nlohmann::json::object());
+  const double train_seconds = metrics.value("train_seconds", 0.0);
+  if (format == "json") {
+    nlohmann::json j = {{"skill", skill},
+                        {"success_rate", r.success_rate},
+                        {"value_prediction", r.value_prediction},
+                        {"starts", r.starts},
+                        {"pairs", r.pairs},
+                        {"train_seconds", train_seconds},
+                        {"mean_return", r.mean_return},
+                        {"horizon_steps", cfg.rollout.steps},
+                        {"seed", cfg.seed},
+                        {"eval_seconds", r.seconds}};
+    std::cout << j.dump() << "\n";
+  } else {
+    std::printf("%s: success rate %.3f over %d starts, value prediction %.3f over %d pairs (horizon %d steps, seed %llu); trained in %.1f s; eval %.1f s\n",
+                skill.c_str(), r.success_rate, r.starts, r.value_prediction, r.pairs, cfg.rollout.steps,
+                static_cast<unsigned long long>(cfg.seed), train_seconds, r.seconds);
+  }
+  return 0;
+}
+
+int run_info(const std::string& skill, const fs::path& store) {
+  check_skill(skill, false);
+  check_store_dir(store);
+  const store::Model m = store::load_skill(store, skill, {"value", "advantage"});
+  nlohmann::json j = m.metadata;
+  j.erase("history");  // per-iteration log: long; the summary is in metrics
+  j["file"] = store::model_path(store, skill).string();
+  j["tensors"] = nlohmann::json::object();
+  for (const auto& [name, t] : m.tensors) j["tensors"][name] = {{"sizes", t.tt.sizes()}, {"ranks", t.tt.ranks()}, {"parameters", t.tt.parameters()}};
+  std::cout << j.dump(2) << "\n";
+  return 0;
+}
+
+int run_list(const fs::path& store) {
+  check_store_dir(store);
+  for (const auto& name : store::list_models(store)) {
+    std::string line = name;
+    try {
+      const store::Model m = store::load_skill(store, name);
+      const nlohmann::json metrics = m.metadata.value("metrics", nlohmann::json::object());
+      line += fmt::format("  profile {}  iterations {}  train {:.1f} s", m.metadata.value("profile", std::string("?")), metrics.value("iterations", 0),
+                          metrics.value("train_seconds", 0.0));
+      if (metrics.contains("success_rate")) line += fmt::format("  success {:.3f}", metrics["success_rate"].get<double>());
+      if (metrics.contains("value_prediction")) line += fmt::format("  value prediction {:.3f}", metrics["value_prediction"].get<double>());
+    } catch (const std::exception& e) {
+      line += std::string("  (invalid: ") + e.what() + ")";
+    }
+    std::printf("%s\n", line.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // Idle OpenMP threads spin by default. On a machine shared with other jobs (the rule here) the
+  // spinning threads of the many short parallel regions of a cross steal the cores from the working
+  // ones: measured 4.7 s vs 0.2 s for `train pivot --profile tiny` at load 9 on 2 cores. libgomp reads
+  // the policy once at load time, so set it and re-execute once, unless the caller chose a policy.
+  if (std::getenv("OMP_WAIT_POLICY") == nullptr) {
+    ::setenv("OMP_WAIT_POLICY", "passive", 1);
+    ::execv("/proc/self/exe", argv);  // returns only on failure: then run with the default policy
+  }
+  CLI::App app{"lsp-train: trains the LSP skill library with TTPI into the model store, evaluates and inspects it."};
+  app.require_subcommand(1);
+
+  std::string skill, store = "models/store", profile = "quick", format = "text";
+  int threads = 0;
+  std::optional<int> iterations, rmax, nodes, backups, starts, pairs;
+  std::optional<double> eps;
+  std::optional<std::uint64_t> seed;
+
+  auto* train = app.add_subcommand("train", "Train SKILL (push, pivot, pull, pick, place) or all of them; writes STORE/SKILL.h5 atomically. "
+                                            "Ctrl-C stops after the current iteration and keeps the last completed model.");
+  train->add_option("skill", skill, "Skill to train: push, pivot, pull, pick, place, or all")->required();
+  train->add_option("--store", store, "Model store directory (created if missing; must be writable)")->capture_default_str();
+  train->add_option("--profile", profile, "Training profile: quick (whole library in minutes), paper (Table I targets), tiny (smoke test)")
+      ->capture_default_str();
+  train->add_option("--iterations", iterations, "Policy iterations, overrides the profile; [1, 100000]");
+  train->add_option("--seed", seed, "Seed of every random choice, overrides the profile's (default 1)");
+  train->add_option("--threads", threads, "OpenMP threads; 0 = all cores; [0, 1024]")->capture_default_str();
+  train->add_option("--eps", eps, "TT-cross relative accuracy of V and A, overrides the profile; > 0");
+  train->add_option("--rmax", rmax, "Largest TT rank of V and A, overrides the profile; >= 1");
+  train->add_option("--nodes", nodes, "Nodes of every continuous state axis, overrides the profile; [2, 100000]");
+  train->add_option("--backups", backups, "Bellman backups of V per policy iteration, overrides the profile; [1, 1000]");
+
+  auto* eval = app.add_subcommand("eval", "Evaluate a stored skill: success rate over random starts (rollouts of its TT policy) and value "
+                                          "prediction over random state pairs (sign of V(x1) - V(x2) vs sign of Rc(x1) - Rc(x2)).");
+  eval->add_option("skill", skill, "Skill: push, pivot, pull, pick, place")->required();
+  eval->add_option("--store", store, "Model store directory")->capture_default_str();
+  eval->add_option("--starts", starts, "Random starts for the success rate; [0, 1e7] (default 1000)");
+  eval->add_option("--pairs", pairs, "Random state pairs for the value prediction; [0, 1e7] (default 1000)");
+  eval->add_option("--seed", seed, "Seed of the random starts and pairs (default: the one stored with the model, 7)");
+  eval->add_option("--format", format, "Output: text or json")->capture_default_str();
+  eval->add_option("--threads", threads, "OpenMP threads; 0 = all cores; [0, 1024]")->capture_default_str();
+
+  auto* info = app.add_subcommand("info", "Print a stored model's metadata: spaces, ranks, training config, metrics.");
+  info->add_option("skill", skill, "Skill: push, pivot, pull, pick, place")->required();
+  info->add_option("--store", store, "Model store directory")->capture_default_str();
+
+  auto* list = app.add_subcommand("list", "List the skills in the store with their training metrics.");
+  list->add_option("--store", store, "Model store directory")->capture_default_str();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::fprintf(stderr, "lsp-train: error: %s\n", e.what());
+    return 2;
+  }
+
+  try {
+    if (*train) {
+      trainer::TrainRequest req;
+      req.profile = profile;
+      req.iterations = iterations;
+      req.seed = seed;
+      req.eps = eps;
+      req.rmax = rmax;
+      req.nodes = nodes;
+      req.backups = backups;
+      return run_train(skill, store, req, threads);
+    }
+    if (*eval) return run_eval(skill, store, starts, pairs, seed, format, threads);
+    if (*info) return run_info(skill, store);
+    if (*list) return run_list(store);
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "lsp-train: error: %s\n", e.what());
+    return 2;
+  } catch (const store::StoreError& e) {
+    std::fprintf(stderr, "lsp-train: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "lsp-train: failed: %s\n", e.what());
+    return 1;
+  }
+  return 1;
+}

@@ -1,0 +1,80 @@
+#include "trainer/ttpi/metrics.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <stdexcept>
+#include <string>
+
+namespace lsp::trainer {
+namespace {
+
+int sign(double v) { return (v > 0.0) - (v < 0.0); }
+
+}  // namespace
+
+tt::PointBatch sample_states(const tt::Grid& grid, int n, double fraction, std::mt19937_64& rng) {
+  if (!(fraction > 0.0 && fraction <= 1.0))
+    throw std::invalid_argument("sample_states: fraction = " + std::to_string(fraction) + " is out of range; allowed (0, 1]");
+  if (n < 0) throw std::invalid_argument("sample_states: n = " + std::to_string(n) + " must be >= 0");
+  tt::PointBatch x(n, grid.dims());
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int p = 0; p < n; ++p) {
+    for (int k = 0; k < grid.dims(); ++k) {
+      const tt::Axis& a = grid.axis(k);
+      const double z = unit(rng);
+      if (a.is_categorical()) {
+        x(p, k) = a.node(std::min(a.size() - 1, static_cast<int>(z * a.size())));
+      } else {
+        const double mid = 0.5 * (a.lo() + a.hi()), half = 0.5 * fraction * (a.hi() - a.lo());
+        x(p, k) = mid + (2.0 * z - 1.0) * half;
+      }
+    }
+  }
+  return x;
+}
+
+void validate(const EvalConfig& c) {
+  auto bad = [](const std::string& f, const std::string& v, const std::string& range) {
+    throw std::invalid_argument("EvalConfig." + f + " = " + v + " is out of range; allowed " + range);
+  };
+  if (c.starts < 0 || c.starts > 10000000) bad("starts", std::to_string(c.starts), "[0, 1e7]");
+  if (c.pairs < 0 || c.pairs > 10000000) bad("pairs", std::to_string(c.pairs), "[0, 1e7]");
+  if (!(c.start_fraction > 0.0 && c.start_fraction <= 1.0)) bad("start_fraction", std::to_string(c.start_fraction), "(0, 1]");
+  if (!(c.pair_fraction > 0.0 && c.pair_fraction <= 1.0)) bad("pair_fraction", std::to_string(c.pair_fraction), "(0, 1]");
+}
+
+double value_prediction(const Eigen::VectorXd& values, const Eigen::VectorXd& returns) {
+  if (values.size() != returns.size() || values.size() % 2 != 0)
+    throw std::invalid_argument("value_prediction: need equally many values and returns, an even number (got " +
+                                std::to_string(values.size()) + " and " + std::to_string(returns.size()) + ")");
+  const Eigen::Index pairs = values.size() / 2;
+  if (pairs == 0) return 0.0;
+  Eigen::Index agree = 0;
+  for (Eigen::Index p = 0; p < pairs; ++p)
+    agree += sign(values(2 * p) - values(2 * p + 1)) == sign(returns(2 * p) - returns(2 * p + 1));
+  return static_cast<double>(agree) / static_cast<double>(pairs);
+}
+
+EvalResult evaluate(const skills::Skill& skill, const policy::PolicyFunction& policy, const tt::TensorTrain& value, const EvalConfig& c) {
+  validate(c);
+  const auto t0 = std::chrono::steady_clock::now();
+  std::mt19937_64 rng(c.seed);
+  const tt::PointBatch starts = sample_states(skill.state_grid(), c.starts, c.start_fraction, rng);
+  const tt::PointBatch pair_states = sample_states(skill.state_grid(), 2 * c.pairs, c.pair_fraction, rng);
+  EvalResult out;
+  out.starts = c.starts;
+  out.pairs = c.pairs;
+  if (c.starts > 0) {
+    const policy::RolloutResult r = policy::rollout(skill, policy, starts, c.rollout);
+    out.success_rate = r.success_rate();
+    out.mean_return = r.discounted_return.mean();
+  }
+  if (c.pairs > 0) {
+    const policy::RolloutResult r = policy::rollout(skill, policy, pair_states, c.rollout);
+    out.value_prediction = value_prediction(value.eval(skill.state_grid(), pair_states), r.discounted_return);
+  }
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+}  // namespace lsp::trainer

@@ -1,0 +1,62 @@
+#pragma once
+// Evaluation of a trained skill (paper Table I): success rate over random starts by rollouts of the
+// policy, and value prediction over random state pairs: the fraction where sign(V(x1) - V(x2)) equals
+// sign(Rc(x1) - Rc(x2)), Rc the discounted return of the actual rollout (paper Eq. 14).
+
+#include <cstdint>
+#include <random>
+
+#include <Eigen/Core>
+
+#include "common/policy/rollout.hpp"
+#include "common/skills/skill.hpp"
+#include "common/tt/grid.hpp"
+#include "common/tt/tensor_train.hpp"
+
+namespace lsp::trainer {
+
+/// n states drawn uniformly: continuous axes from the centred `fraction` of [lo, hi], categorical axes
+/// uniformly over their values. fraction in (0, 1]. Consumes n * dims draws of rng.
+tt::PointBatch sample_states(const tt::Grid& grid, int n, double fraction, std::mt19937_64& rng);
+
+struct EvalConfig {
+  /// Random starts for the success rate; [0, 1e7].
+  int starts = 1000;
+  /// Random state pairs for the value prediction; [0, 1e7].
+  int pairs = 1000;
+  /// Starts are drawn from the centred fraction of every continuous state axis; (0, 1].
+  double start_fraction = 0.5;
+  /// Pair states are drawn from the centred fraction of every continuous state axis; (0, 1].
+  double pair_fraction = 0.5;
+  /// Horizon T (steps) and block size of the rollouts; Rc is truncated at T.
+  policy::RolloutConfig rollout{};
+  /// Seed of the random starts and pairs.
+  std::uint64_t seed = 7;
+};
+
+struct EvalResult {
+  /// Fraction of starts whose final state succeeds.
+  double success_rate = 0.0;
+  /// Fraction of pairs whose V difference has the sign of the Rc difference (ties count when both are 0).
+  double value_prediction = 0.0;
+  int starts = 0;
+  int pairs = 0;
+  /// Mean discounted return over the starts, reward units.
+  double mean_return = 0.0;
+  /// Wall time, s.
+  double seconds = 0.0;
+};
+
+/// Throws std::invalid_argument naming the field, the bad value and the allowed range.
+void validate(const EvalConfig& config);
+
+/// Value prediction of V (over the skill's state grid, any positive scale) against returns Rc of the
+/// same states: pairs (2p, 2p + 1) of rows. values.size() == returns.size(), even.
+double value_prediction(const Eigen::VectorXd& values, const Eigen::VectorXd& returns);
+
+/// Success rate and value prediction of (policy, V) on the skill. V is evaluated at the pair states by
+/// interpolation over skill.state_grid().
+EvalResult evaluate(const skills::Skill& skill, const policy::PolicyFunction& policy, const tt::TensorTrain& value,
+                    const EvalConfig& config);
+
+}  // namespace lsp::trainer

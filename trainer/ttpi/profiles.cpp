@@ -1,0 +1,154 @@
+#include "trainer/ttpi/profiles.hpp"
+
+#include <stdexcept>
+
+#include "common/skills/skill.hpp"
+
+namespace lsp::trainer {
+namespace {
+
+// Grid resolution and solver settings per (profile, skill). Node counts are odd so that 0 (the goal)
+// is a node; action grids include 0 so the policy can stop.
+struct Setting {
+  int state_nodes;        // every continuous state axis, unless the skill overrides below say otherwise
+  int action_nodes;       // every continuous action axis
+  int iterations;
+  double eps_v, eps_a;    // cross eps of V and A
+  int rmax_v, rmax_a;
+  int sweeps;             // cross max_sweeps
+  int top_k;
+  int horizon;            // rollout steps (validation and evaluation)
+  int validation_starts;
+  int eval_starts;        // evaluation after training (stored metrics)
+};
+
+Setting setting(const std::string& profile, const std::string& skill) {
+  // profile: tiny / quick / paper
+  const int p = profile == "tiny" ? 0 : profile == "quick" ? 1 : 2;
+  if (skill == "push") {
+    const Setting s[3] = {{21, 3, 9, 3e-3, 3e-3, 20, 20, 3, 4, 600, 32, 64},
+                          {21, 3, 10, 3e-3, 3e-3, 30, 30, 4, 10, 800, 64, 200},
+                          {31, 9, 20, 1e-3, 1e-3, 60, 60, 5, 10, 800, 64, 1000}};
+    return s[p];
+  }
+  if (skill == "pivot") {
+    const Setting s[3] = {{11, 5, 3, 1e-2, 1e-2, 10, 10, 3, 4, 200, 32, 64},
+                          {31, 11, 10, 1e-3, 1e-3, 30, 30, 4, 10, 200, 64, 200},
+                          {51, 21, 20, 1e-4, 1e-4, 60, 60, 5, 10, 200, 64, 1000}};
+    return s[p];
+  }
+  if (skill == "pull") {
+    const Setting s[3] = {{21, 3, 3, 1e-2, 1e-2, 10, 10, 3, 4, 300, 32, 64},
+                          {21, 5, 10, 3e-3, 3e-3, 30, 30, 4, 10, 300, 64, 200},
+                          {31, 5, 20, 1e-3, 1e-3, 60, 60, 5, 10, 300, 64, 1000}};
+    return s[p];
+  }
+  // pick, place: 6-D poses, 6-D velocities.
+  const Setting s[3] = {{21, 3, 3, 3e-3, 3e-3, 16, 16, 3, 4, 300, 32, 64},
+                        {21, 3, 10, 3e-3, 3e-3, 30, 30, 4, 10, 300, 64, 200},
+                        {31, 3, 20, 1e-3, 1e-3, 60, 60, 5, 10, 300, 64, 1000}};
+  return s[p];
+}
+
+nlohmann::json nodes_overrides(const std::string& skill, int state_nodes, int action_nodes) {
+  const auto probe = skills::make_skill(skill);
+  nlohmann::json o = nlohmann::json::object();
+  for (const auto& a : probe->state_grid().axes())
+    if (!a.is_categorical()) o["state_grid"][a.name()] = {{"nodes", state_nodes}};
+  for (const auto& a : probe->action_grid().axes())
+    if (!a.is_categorical()) o["action_grid"][a.name()] = {{"nodes", action_nodes}};
+  return o;
+}
+
+}  // namespace
+
+std::vector<std::string> profile_names() { return {"quick", "paper", "tiny"}; }
+
+TrainingProfile make_profile(const std::string& profile, const std::string& skill) {
+  bool known = false;
+  for (const auto& n : profile_names()) known = known || n == profile;
+  if (!known) throw std::invalid_argument("unknown profile '" + profile + "'; allowed: quick, paper, tiny");
+  bool skill_known = false;
+  std::string allowed;
+  for (const auto& n : skills::skill_names()) {
+    skill_known = skill_known || n == skill;
+    allowed += (allowed.empty() ? "" : ", ") + n;
+  }
+  if (!skill_known) throw std::invalid_argument("unknown skill '" + skill + "'; allowed: " + allowed);
+
+  const Setting s = setting(profile, skill);
+  TrainingProfile p;
+  p.name = profile;
+  p.skill = skill;
+  p.skill_overrides = nodes_overrides(skill, s.state_nodes, s.action_nodes);
+  TtpiConfig& t = p.ttpi;
+  t.iterations = s.iterations;
+  t.value_cross.eps = s.eps_v;
+  t.value_cross.rmax = s.rmax_v;
+  t.value_cross.max_sweeps = s.sweeps;
+  t.advantage_cross.eps = s.eps_a;
+  t.advantage_cross.rmax = s.rmax_a;
+  t.advantage_cross.max_sweeps = s.sweeps;
+  t.policy.top_k = s.top_k;
+  t.validation_starts = s.validation_starts;
+  t.validation_rollout.steps = s.horizon;
+  p.eval.starts = s.eval_starts;
+  p.eval.pairs = s.eval_starts;
+  p.eval.rollout.steps = s.horizon;
+  return p;
+}
+
+void set_state_nodes(TrainingProfile& p, int nodes) {
+  if (nodes < 2 || nodes > 100000)
+    throw std::invalid_argument("nodes = " + std::to_string(nodes) + " is out of range; allowed [2, 100000]");
+  const auto probe = skills::make_skill(p.skill);
+  for (const auto& a : probe->state_grid().axes())
+    if (!a.is_categorical()) p.skill_overrides["state_grid"][a.name()] = {{"nodes", nodes}};
+}
+
+nlohmann::json to_json(const tt::CrossOptions& o) {
+  return {{"rmax", o.rmax},           {"eps", o.eps},
+          {"pivot_tol", o.pivot_tol}, {"max_sweeps", o.max_sweeps},
+          {"converged_sweeps", o.converged_sweeps}, {"test_points", o.test_points},
+          {"kick_rank", o.kick_rank}, {"initial_rank", o.initial_rank}};
+}
+
+nlohmann::json to_json(const TtpiConfig& c) {
+  return {{"iterations", c.iterations},
+          {"value_backups", c.value_backups},
+          {"value_cross", to_json(c.value_cross)},
+          {"advantage_cross", to_json(c.advantage_cross)},
+          {"value_round", c.value_round},
+          {"advantage_round", c.advantage_round},
+          {"warm_start", c.warm_start},
+          {"top_k", c.policy.top_k},
+          {"refine", c.policy.refine},
+          {"shift_margin", c.policy.shift_margin},
+          {"validation_starts", c.validation_starts},
+          {"validation_fraction", c.validation_fraction},
+          {"validation_steps", c.validation_rollout.steps},
+          {"keep_best", c.keep_best},
+          {"seed", c.seed}};
+}
+
+nlohmann::json to_json(const EvalConfig& c) {
+  return {{"starts", c.starts},
+          {"pairs", c.pairs},
+          {"start_fraction", c.start_fraction},
+          {"pair_fraction", c.pair_fraction},
+          {"horizon_steps", c.rollout.steps},
+          {"seed", c.seed}};
+}
+
+EvalConfig eval_config_from_json(const nlohmann::json& j, EvalConfig d) {
+  if (!j.is_object()) return d;
+  d.starts = j.value("starts", d.starts);
+  d.pairs = j.value("pairs", d.pairs);
+  d.start_fraction = j.value("start_fraction", d.start_fraction);
+  d.pair_fraction = j.value("pair_fraction", d.pair_fraction);
+  d.rollout.steps = j.value("horizon_steps", d.rollout.steps);
+  d.seed = j.value("seed", d.seed);
+  return d;
+}
+
+}  // namespace lsp::trainer

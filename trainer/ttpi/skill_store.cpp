@@ -1,0 +1,205 @@
+#include "trainer/ttpi/skill_store.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include <spdlog/spdlog.h>
+
+#ifndef LSP_VERSION
+#define LSP_VERSION "0.0.0"
+#endif
+
+namespace lsp::trainer {
+namespace {
+
+nlohmann::json spaces(const tt::Grid& g) {
+  nlohmann::json arr = nlohmann::json::array();
+  for (const auto& a : g.axes()) {
+    nlohmann::json e = {{"name", a.name()}, {"kind", a.is_categorical() ? "categorical" : "continuous"}};
+    if (a.is_categorical()) {
+      e["values"] = a.nodes();
+    } else {
+      e["lo"] = a.lo();
+      e["hi"] = a.hi();
+      e["nodes"] = a.size();
+    }
+    arr.push_back(std::move(e));
+  }
+  return arr;
+}
+
+nlohmann::json without_name(nlohmann::json p) {
+  p.erase("skill");
+  return p;
+}
+
+}  // namespace
+
+TrainingProfile resolve_profile(const std::string& skill, const TrainRequest& r) {
+  TrainingProfile p;
+  try {
+    p = make_profile(r.profile, skill);
+  } catch (const std::invalid_argument& e) {
+    const std::string msg = e.what();
+    if (msg.rfind("unknown profile", 0) == 0) throw std::invalid_argument("--profile: " + msg);
+    throw std::invalid_argument("SKILL: " + msg);
+  }
+  if (r.iterations) {
+    if (*r.iterations < 1 || *r.iterations > 100000)
+      throw std::invalid_argument("--iterations = " + std::to_string(*r.iterations) + " is out of range; allowed [1, 100000]");
+    p.ttpi.iterations = *r.iterations;
+  }
+  if (r.backups) {
+    if (*r.backups < 1 || *r.backups > 1000)
+      throw std::invalid_argument("--backups = " + std::to_string(*r.backups) + " is out of range; allowed [1, 1000]");
+    p.ttpi.value_backups = *r.backups;
+  }
+  if (r.seed) p.ttpi.seed = *r.seed;
+  if (r.eps) {
+    if (!(*r.eps > 0.0) || !std::isfinite(*r.eps))
+      throw std::invalid_argument("--eps = " + std::to_string(*r.eps) + " is out of range; allowed > 0 (finite)");
+    p.ttpi.value_cross.eps = *r.eps;
+    p.ttpi.advantage_cross.eps = *r.eps;
+  }
+  if (r.rmax) {
+    if (*r.rmax < 1) throw std::invalid_argument("--rmax = " + std::to_string(*r.rmax) + " is out of range; allowed >= 1");
+    p.ttpi.value_cross.rmax = *r.rmax;
+    p.ttpi.advantage_cross.rmax = *r.rmax;
+  }
+  if (r.nodes) {
+    if (*r.nodes < 2 || *r.nodes > 100000)
+      throw std::invalid_argument("--nodes = " + std::to_string(*r.nodes) + " is out of range; allowed [2, 100000]");
+    set_state_nodes(p, *r.nodes);
+  }
+  return p;
+}
+
+store::Model make_store_model(const skills::Skill& skill, const TrainingProfile& profile, const TtpiResult& result,
+                              const std::optional<EvalResult>& eval, double train_seconds) {
+  store::Model m;
+  m.skill = skill.name();
+  const tt::Grid& sg = skill.state_grid();
+  m.tensors["value"] = {sg, result.value};
+  m.tensors["advantage"] = {sg.concat(skill.action_grid()), result.policy.model()};
+  nlohmann::json metrics = {{"train_seconds", train_seconds},
+                             {"iterations", result.iterations},
+                             {"model_iteration", result.model_iteration},
+                             {"stopped_early", result.stopped}};
+  if (eval) {
+    metrics["success_rate"] = eval->success_rate;
+    metrics["value_prediction"] = eval->value_prediction;
+    metrics["starts"] = eval->starts;
+    metrics["pairs"] = eval->pairs;
+    metrics["mean_return"] = eval->mean_return;
+  }
+  if (result.model_iteration < static_cast<int>(result.history.size()) && std::isfinite(result.history[result.model_iteration].validation_success))
+    metrics["validation_success_rate"] = result.history[result.model_iteration].validation_success;
+  nlohmann::json history = nlohmann::json::array();
+  for (const auto& h : result.history)
+    history.push_back({{"iteration", h.iteration},
+                       {"seconds", h.seconds},
+                       {"value_evaluations", h.value.evaluations},
+                       {"advantage_evaluations", h.advantage.evaluations},
+                       {"value_max_rank", h.value.ranks.empty() ? 0 : *std::max_element(h.value.ranks.begin(), h.value.ranks.end())},
+                       {"advantage_max_rank",
+                        h.advantage.ranks.empty() ? 0 : *std::max_element(h.advantage.ranks.begin(), h.advantage.ranks.end())},
+                       {"validation_success", std::isfinite(h.validation_success) ? nlohmann::json(h.validation_success) : nlohmann::json()}});
+  m.metadata = {{"skill_parameters", skill.parameters()},
+                {"state_space", spaces(sg)},
+                {"action_space", spaces(skill.action_grid())},
+                {"dt", skill.dt()},
+                {"gamma", skill.gamma()},
+                {"profile", profile.name},
+                {"training", to_json(profile.ttpi)},
+                {"evaluation", to_json(profile.eval)},
+                {"ranks", {{"value", result.value.ranks()}, {"advantage", result.advantage.ranks()}, {"policy_model", result.policy.model().ranks()}}},
+                {"metrics", metrics},
+                {"history", history},
+                {"seed", profile.ttpi.seed},
+                {"policy", {{"top_k", result.policy.config().top_k}, {"refine", result.policy.config().refine}}},
+                {"reward_scale", result.reward_scale},
+                {"value_scale", result.value_scale},
+                {"version", std::string("lsp-train ") + LSP_VERSION + " (TTPI)"}};
+  return m;
+}
+
+bool same_dynamics(const skills::Skill& a, const skills::Skill& b) {
+  return without_name(a.parameters()) == without_name(b.parameters());
+}
+
+store::Model share_model(const store::Model& from, const skills::Skill& to) {
+  store::Model m = from;
+  m.skill = to.name();
+  m.metadata["skill_parameters"] = to.parameters();
+  m.metadata["shared_from"] = from.skill;
+  return m;
+}
+
+std::vector<TrainOutcome> train_skills(const std::vector<std::string>& names, const std::filesystem::path& dir, const TrainRequest& request,
+                                       const std::function<bool()>& stop_requested) {
+  // Resolve every profile first so that a bad flag fails before any training.
+  std::vector<TrainingProfile> profiles;
+  for (const auto& n : names) profiles.push_back(resolve_profile(n, request));
+
+  struct Trained {
+    std::unique_ptr<skills::Skill> skill;
+    store::Model model;
+    TrainOutcome outcome;
+  };
+  std::vector<Trained> trained;
+  std::vector<TrainOutcome> out;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (stop_requested && stop_requested()) break;
+    const TrainingProfile& prof = profiles[i];
+    auto skill = skills::make_skill(names[i], prof.skill_overrides);
+    TrainOutcome oc;
+    oc.skill = names[i];
+    oc.file = store::model_path(dir, names[i]);
+
+    const Trained* twin = nullptr;
+    for (const auto& t : trained)
+      if (same_dynamics(*t.skill, *skill)) twin = &t;
+    if (twin != nullptr) {
+      store::save_model(oc.file, share_model(twin->model, *skill));
+      oc.saved = true;
+      oc.iterations = twin->outcome.iterations;
+      oc.train_seconds = twin->outcome.train_seconds;
+      oc.eval = twin->outcome.eval;
+      oc.shared_from = twin->outcome.skill;
+      spdlog::info("{}: same dynamics as {}, model shared -> {}", names[i], oc.shared_from, oc.file.string());
+      out.push_back(oc);
+      continue;
+    }
+
+    spdlog::info("{}: training with profile '{}' ({} iterations, state grid {}, seed {})", names[i], prof.name, prof.ttpi.iterations,
+                 nlohmann::json(skill->state_grid().sizes()).dump(), prof.ttpi.seed);
+    bool stop_seen = false;
+    TtpiResult res = train_ttpi(*skill, prof.ttpi, [&](const IterationStats&, const TtpiResult&) {
+      stop_seen = stop_requested && stop_requested();
+      return !stop_seen;
+    });
+    oc.iterations = res.iterations;
+    oc.train_seconds = res.seconds;
+    oc.stopped = res.stopped;
+    if (res.iterations == 0) {
+      spdlog::warn("{}: stopped before the first iteration completed; {} left untouched", names[i], oc.file.string());
+      out.push_back(oc);
+      break;
+    }
+    if (!res.stopped) {
+      oc.eval = evaluate(*skill, res.policy_function(*skill), res.value, prof.eval);
+      spdlog::info("{}: success rate {:.3f} over {} starts, value prediction {:.3f} over {} pairs ({:.1f} s)", names[i],
+                   oc.eval->success_rate, oc.eval->starts, oc.eval->value_prediction, oc.eval->pairs, oc.eval->seconds);
+    }
+    store::Model model = make_store_model(*skill, prof, res, oc.eval, res.seconds);
+    store::save_model(oc.file, model);
+    oc.saved = true;
+    spdlog::info("{}: saved {} ({} iterations, {:.1f} s)", names[i], oc.file.string(), res.iterations, res.seconds);
+    out.push_back(oc);
+    if (res.stopped) break;
+    trained.push_back({std::move(skill), std::move(model), oc});
+  }
+  return out;
+}
+
+}  // namespace lsp::trainer
