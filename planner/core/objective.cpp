@@ -392,8 +392,20 @@ void SkeletonObjective::evaluate(const tt::PointBatch& z, ObjectiveWorkspace& ws
   if (euclid) J -= ws.distance;
   for (std::size_t s = 0; s < segments_.size(); ++s) {
     const auto& tt = *segments_[s].value;
-    if (!euclid) J += tt.tt.eval(tt.grid, ws.states[s]);
-    for (Eigen::Index p = 0; p < n; ++p) ws.violation(p) += box_violation(static_cast<int>(s), ws.states[s], p);
+    const tt::PointBatch& S = ws.states[s];
+    // A segment whose skill state does not depend on the decision variables (e.g. releasing the hook,
+    // or any segment of a variable-free step) is evaluated once, not once per sample.
+    bool constant = true;
+    for (Eigen::Index p = 1; p < n && constant; ++p) constant = S.row(p) == S.row(0);
+    if (constant && n > 1) {
+      const double v = euclid ? 0.0 : tt.tt.eval(tt.grid, S.topRows(1))(0);
+      const double b = box_violation(static_cast<int>(s), S, 0);
+      J.array() += v;
+      ws.violation.array() += b;
+      continue;
+    }
+    if (!euclid) J += tt.tt.eval(tt.grid, S);
+    for (Eigen::Index p = 0; p < n; ++p) ws.violation(p) += box_violation(static_cast<int>(s), S, p);
   }
   J -= config_.violation_weight * ws.violation;
 }
