@@ -715,7 +715,9 @@ TEST_CASE("store: random byte corruption is detected or harmless, never a crash"
   for (int trial = 0; trial < 300; ++trial) {
     std::string bytes = good;
     const std::size_t pos = position(rng);
-    bytes[pos] = static_cast<char>(bytes[pos] ^ mask(rng));
+    // Even trials flip bits in one byte; odd trials overwrite a run of up to 16 bytes.
+    const std::size_t run = trial % 2 == 0 ? 1 : std::min<std::size_t>(16, good.size() - pos);
+    for (std::size_t i = 0; i < run; ++i) bytes[pos + i] = static_cast<char>(bytes[pos + i] ^ mask(rng));
     write_bytes(file, bytes);
     try {
       const Model loaded = lsp::store::load_model(file);
@@ -728,6 +730,10 @@ TEST_CASE("store: random byte corruption is detected or harmless, never a crash"
       ++detected;
     }
   }
+  // No silent change is allowed: every byte that matters is under a checksum (HDF5's 32-bit
+  // metadata checksums, the store's 64-bit FNV-1a of each dataset and of the metadata). A single
+  // changed byte always changes FNV-1a; a changed run escapes a 32-bit checksum with probability
+  // about 2^-32 per trial, so for 300 fixed-seed trials "none" is the expected and exact outcome.
   INFO("detected " << detected << ", harmless " << harmless);
   CAPTURE(silent);
   REQUIRE(silent.empty());
