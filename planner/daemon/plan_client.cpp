@@ -274,4 +274,61 @@ int run_raw(const ClientOptions& options, const std::string& method, std::istrea
   });
 }
 
+namespace {
+
+nlohmann::json params_from(std::istream& in, const char* command) {
+  const std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  nlohmann::json params = nlohmann::json::parse(text, nullptr, false);
+  if (params.is_discarded() || !params.is_object())
+    throw ClientFailure(exit_code::usage, std::string(command) + ": stdin must hold the request params as a JSON object");
+  return params;
+}
+
+std::string dashed(const nlohmann::json& names) {
+  std::string s;
+  for (const auto& n : names) s += (s.empty() ? "" : "-") + n.get<std::string>();
+  return s;
+}
+
+}  // namespace
+
+int run_plan(const ClientOptions& options, std::istream& in, std::ostream& out, std::ostream& err) {
+  return guarded(err, [&] {
+    const nlohmann::json r = call_daemon(options, "plan", params_from(in, "plan"));
+    if (options.json) {
+      out << r.dump() << "\n";
+      return exit_code::ok;
+    }
+    std::vector<std::vector<std::string>> rows;
+    int rank = 1;
+    for (const auto& s : r.at("solutions"))
+      rows.push_back({std::to_string(rank++), dashed(s.at("skeleton")), fixed(s.at("objective").get<double>(), 4),
+                      fixed(s.at("final_error").get<double>(), 5), s.at("verified").is_null() ? "-" : s.at("verified").dump()});
+    print_table(out, {"#", "skeleton", "objective", "final_error", "verified"}, rows);
+    const auto& st = r.at("stats");
+    out << "status " << st.at("status").get<std::string>() << ", " << st.at("iterations").dump() << " iterations, "
+        << st.at("optimizer_calls").dump() << " optimiser calls, first solution "
+        << (st.at("first_solution_ms").is_null() ? std::string("-") : fixed(st.at("first_solution_ms").get<double>(), 1) + " ms")
+        << ", total " << fixed(st.at("elapsed_ms").get<double>(), 1) << " ms\n";
+    return exit_code::ok;
+  });
+}
+
+int run_verify(const ClientOptions& options, std::istream& in, std::ostream& out, std::ostream& err) {
+  return guarded(err, [&] {
+    const nlohmann::json r = call_daemon(options, "verify", params_from(in, "verify"));
+    if (options.json) {
+      out << r.dump() << "\n";
+      return exit_code::ok;
+    }
+    std::vector<std::vector<std::string>> rows;
+    for (const auto& s : r.at("steps"))
+      rows.push_back({s.at("action").get<std::string>(), s.at("skill").get<std::string>(), s.at("success").dump(),
+                      fixed(s.at("residual").get<double>(), 5)});
+    print_table(out, {"action", "skill", "success", "residual"}, rows);
+    out << "final error <= " << fixed(r.at("final_error").get<double>(), 5) << ", verified " << r.at("verified").dump() << "\n";
+    return exit_code::ok;
+  });
+}
+
 }  // namespace lsp::planner
