@@ -47,14 +47,7 @@ int main(int argc, char** argv) {
                                         "METHOD stdin is a complete JSON-RPC request (or batch), sent unchanged; "
                                         "with METHOD stdin holds its params (empty: none)");
   raw->add_option("METHOD", raw_method, "Method to call with stdin as params");
-  auto* plan = app.add_subcommand("plan", "Plan: stdin holds the request params as a JSON object (domain, target, and "
-                                          "optionally initial, symbolic_init, symbolic_goal, mode, solutions, max_iterations, "
-                                          "seed, deadline_ms, optimizer, lambda, verify; see planner/core/request.hpp)");
-  plan->add_flag("--json", options.json, "Print the daemon's result JSON unchanged");
-  auto* verify = app.add_subcommand("verify", "Verify a plan by policy rollouts: stdin holds {domain, target, actions, z} "
-                                              "(a plan solution's actions and z) and optionally initial, steps, "
-                                              "observation_noise (m/rad), disturbance_step, disturbance_m (m), seed");
-  verify->add_flag("--json", options.json, "Print the daemon's result JSON unchanged");
+  // plan, verify: the planner core adds its subcommands here, each calling a run_* function.
 
   try {
     app.parse(argc, argv);
@@ -68,7 +61,5 @@ int main(int argc, char** argv) {
   if (load->parsed())
     return run_load_command(options, load_method, load_params, load_clients, load_requests, std::cout, std::cerr);
   if (raw->parsed()) return run_raw(options, raw_method, std::cin, std::cout, std::cerr);
-  if (plan->parsed()) return run_plan(options, std::cin, std::cout, std::cerr);
-  if (verify->parsed()) return run_verify(options, std::cin, std::cout, std::cerr);
   return exit_code::usage;
 }

@@ -66,12 +66,4 @@ int run_load_command(const ClientOptions& options, const std::string& method, co
 int run_raw(const ClientOptions& options, const std::string& method, std::istream& in, std::ostream& out,
             std::ostream& err);
 
-/// `plan`: `in` holds the request params as a JSON object (planner/core/request.hpp); prints one row per
-/// solution (skeleton, objective, final error, verified) and the search statistics, or with --json the
-/// result unchanged.
-int run_plan(const ClientOptions& options, std::istream& in, std::ostream& out, std::ostream& err);
-/// `verify`: `in` holds {domain, target, actions, z, ...} (a plan solution's actions and z); prints one
-/// row per step (action, success, residual) and the verdict, or with --json the result unchanged.
-int run_verify(const ClientOptions& options, std::istream& in, std::ostream& out, std::ostream& err);
-
 }  // namespace lsp::planner
