@@ -235,8 +235,12 @@ DomainGeometry parse_geometry(const nlohmann::json& j, const std::string& source
     g.workspace_lo.segment(p.first, p.size) = vec(w["lo"], p.size, source, f + ".lo");
     g.workspace_hi.segment(p.first, p.size) = vec(w["hi"], p.size, source, f + ".hi");
   }
-  for (int c = 0; c < d; ++c)
+  for (int c = 0; c < d; ++c) {
     if (!(g.workspace_lo(c) <= g.workspace_hi(c))) fail(source, "workspace", coord_name(c) + " needs lo <= hi");
+    if (g.initial(c) < g.workspace_lo(c) || g.initial(c) > g.workspace_hi(c))
+      fail(source, "initial", coord_name(c) + " = " + std::to_string(g.initial(c)) + " is outside the workspace [" +
+                                  std::to_string(g.workspace_lo(c)) + ", " + std::to_string(g.workspace_hi(c)) + "]");
+  }
 
   if (j.contains("success_error")) {
     g.success_error = number(j["success_error"], source, "success_error");

@@ -62,6 +62,9 @@ TEST_CASE("malformed geometry names the field", "[geometry]") {
   j["initial"]["object"] = {0.5, 0.0};
   REQUIRE_THROWS_WITH(parse_geometry(j), Catch::Contains("initial.object") && Catch::Contains("6 numbers"));
   j = load("npm");
+  j["initial"]["object"][0] = 5.0;
+  REQUIRE_THROWS_WITH(parse_geometry(j), Catch::Contains("initial") && Catch::Contains("object.x") && Catch::Contains("outside the workspace"));
+  j = load("npm");
   j["operators"]["pivot"]["constraints"] = {"levitate"};
   REQUIRE_THROWS_WITH(parse_geometry(j), Catch::Contains("operators.pivot.constraints") && Catch::Contains("levitate"));
 }
