@@ -135,6 +135,7 @@ TEST_CASE("RL configs are validated with the field, value and range", "[rl]") {
   REQUIRE_THROWS_WITH(lsp::trainer::RlAgent().value(PointBatch::Zero(1, 1)), Catch::Contains("before training"));
 }
 
+// Seeds 1-5 all pass with this config (returns -2.2 to -2.7 against a half-way mark of ~-10.2).
 TEST_CASE("SAC learns the 1-D integrator in a few thousand steps", "[rl]") {
   const Integrator1d skill;
   const auto [r0, r_best] = reference_returns(skill);
@@ -178,22 +179,23 @@ TEST_CASE("SAC learns the 1-D integrator in a few thousand steps", "[rl]") {
   CHECK(mine.value_prediction <= 1.0);
 }
 
-TEST_CASE("PPO learns the 1-D integrator in 40k steps", "[rl]") {
+TEST_CASE("PPO learns the 1-D integrator in 60k steps", "[rl]") {
   const Integrator1d skill;
   const auto [r0, r_best] = reference_returns(skill);
-  // On-policy PPO needs ~10x SAC's transitions here: its critic only sees the current batch, in which
-  // states far from the origin are rare (each episode passes them once), so at 8k steps its value was
-  // still nearly linear in x; at 40k it ranks the states (and its returns were already near-optimal).
+  // On-policy PPO needs ~15x SAC's transitions here: its critic only sees the current batch, in which
+  // states far from the origin are rare (each episode passes them once). At 8k steps its value was
+  // still nearly linear in x (returns already near-optimal), at 40k one seed in five (1-5) still
+  // misordered the states; at 60k all five order V(0) above V(+-0.9) by > 3 reward units.
   lsp::trainer::PpoConfig c;
   c.envs = 8;
   c.horizon = kHorizon;
   c.rollout_steps = 50;
   c.minibatch = 100;
-  c.env_steps = 40000;
+  c.env_steps = 60000;
   c.seed = 3;
   const lsp::trainer::RlAgent agent = lsp::trainer::train_ppo(skill, c);
-  CHECK(agent.stats().env_steps == 40000);
-  REQUIRE(agent.stats().episode_returns.size() == 100);
+  CHECK(agent.stats().env_steps == 60000);
+  REQUIRE(agent.stats().episode_returns.size() == 150);
   const double r = mean_return(skill, agent.policy_function());
   INFO("R0 " << r0 << ", R* " << r_best << ", trained " << r << ", first / last training episodes "
              << agent.stats().episode_returns.front() << " / " << agent.stats().episode_returns.back());
