@@ -5,6 +5,9 @@
 #include <cmath>
 #include <fstream>
 
+#include <Eigen/Geometry>
+
+#include "common/skills/frames.hpp"
 #include "planner/core/geometry.hpp"
 #include "planner/core/objective.hpp"
 #include "planner_fixtures.hpp"
@@ -106,4 +109,26 @@ TEST_CASE("the long-horizon kinematics of NPM: push to the wall, pivot, pull", "
   CHECK(only_push.error_lower_bound() == Approx(M_PI / 2));
   SkeletonObjective full(g, lib, {"push_wall", "pivot", "pull_center"}, g.initial, flipped);
   CHECK(full.error_lower_bound() == Approx(0.0).margin(1e-12));
+}
+
+TEST_CASE("pivot's roll-pitch-yaw update is the world rotation Rx(beta) of the flush box", "[geometry]") {
+  const DomainGeometry g = load_geometry(test::domains_dir() + "/npm/geometry.json");
+  const auto lib = test::synthetic_library();
+  Target t{g.initial, {kOx}};
+  SkeletonObjective obj(g, lib, {"push_wall", "pivot"}, g.initial, t);
+  for (double yaw : {-M_PI, -M_PI / 2, 0.0, M_PI / 2}) {
+    Eigen::VectorXd z(3);
+    z << 0.5, yaw, M_PI / 2;
+    const Evaluation ev = obj.details(z);
+    const Eigen::VectorXd& x = ev.subgoals[1];
+    // Top tipping away from the wall (wall at +y): a positive rotation about world x.
+    const Eigen::Matrix3d expect = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()).toRotationMatrix() *
+                                   lsp::skills::rotation_rpy(0.0, 0.0, yaw);
+    const Eigen::Matrix3d got = lsp::skills::rotation_rpy(x(kOroll), x(kOpitch), x(kOyaw));
+    INFO("yaw " << yaw);
+    // Both are products of exact quarter-turn rotations: equal to round-off.
+    CHECK((got - expect).cwiseAbs().maxCoeff() < 1e-12);
+    // The body z axis (old top) now points away from the wall (-y).
+    CHECK(got(1, 2) == Approx(-1.0));
+  }
 }
