@@ -132,3 +132,37 @@ TEST_CASE("pivot's roll-pitch-yaw update is the world rotation Rx(beta) of the f
     CHECK(got(1, 2) == Approx(-1.0));
   }
 }
+
+TEST_CASE("PM kinematics: the hook is placed behind the block and pulls it towards the robot", "[geometry]") {
+  const DomainGeometry g = load_geometry(test::domains_dir() + "/pm/geometry.json");
+  const auto lib = test::synthetic_library();
+  Target t{g.initial, {kOx}};
+  SkeletonObjective obj(g, lib, {"pick_tool", "place_toolmove", "pull_tool", "place_tool"}, g.initial, t);
+  REQUIRE(obj.num_variables() == 3);  // s, angle, distance
+  Eigen::VectorXd z(3);
+  z << 0.35, 0.0, 0.3;
+  const Evaluation ev = obj.details(z);
+  const Eigen::VectorXd& placed = ev.subgoals[1];
+  const double bx = placed(kOx) - placed(kTx), by = placed(kOy) - placed(kTy);
+  const double c = std::cos(placed(kTyaw)), s = std::sin(placed(kTyaw));
+  // Block in the tool frame: (d, bar / 2), d = the block's support along the pulling direction u plus half
+  // the bar thickness: 0.025 (|u_x| + |u_y|) + 0.01 for the axis-aligned 0.05 m block.
+  CHECK(c * bx + s * by == Approx(0.025 * (std::abs(c) + std::abs(s)) + 0.01));
+  CHECK(-s * bx + c * by == Approx(0.075));
+  // Angle 0: the handle (tool +x) points from the block towards the base.
+  CHECK(std::atan2(-g.initial(kOy), -g.initial(kOx)) == Approx(placed(kTyaw)));
+  // The gripper holds the handle 0.35 m from the corner.
+  CHECK(std::hypot(placed(kEx) - placed(kTx), placed(kEy) - placed(kTy)) == Approx(0.35));
+  // Pulled by 0.3 m along the handle: the block is 0.3 m closer to the base (it moves radially).
+  const Eigen::VectorXd& pulled = ev.subgoals[2];
+  CHECK(std::hypot(pulled(kOx), pulled(kOy)) == Approx(std::hypot(g.initial(kOx), g.initial(kOy)) - 0.3));
+  // Released: the gripper lifts 0.1 m, the hook stays.
+  CHECK(ev.subgoals[3](kEz) == Approx(pulled(kEz) + 0.1));
+  CHECK(ev.subgoals[3](kTx) == pulled(kTx));
+  // Reach: the grasp 0.35 m along the handle from a corner ~0.94 m out is within 0.7 m; with s = 0.05
+  // it is not, and the violation says by how much.
+  Eigen::VectorXd near = z;
+  near(0) = 0.05;
+  CHECK(obj.details(z).violation == Approx(0.0).margin(1e-12));
+  CHECK(obj.details(near).violation > 0.1);
+}
