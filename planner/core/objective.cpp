@@ -20,13 +20,32 @@ double wrap(double a) { return skills::wrap_angle(a); }
 
 // Half extents of a box of full size `size` along the world axes for orientation (roll, pitch, yaw).
 Eigen::Vector3d half_extents(const Eigen::Vector3d& size, double roll, double pitch, double yaw) {
+  if (roll == 0.0 && pitch == 0.0) {  // flat on the table: one sin/cos instead of a rotation matrix
+    const double c = std::abs(std::cos(yaw)), s = std::abs(std::sin(yaw));
+    return {0.5 * (c * size(0) + s * size(1)), 0.5 * (s * size(0) + c * size(1)), 0.5 * size(2)};
+  }
   const Eigen::Matrix3d R = skills::rotation_rpy(roll, pitch, yaw);
   return 0.5 * (R.cwiseAbs() * size);
 }
 
+// Pose in frame (skills::se3_in_frame); when neither has roll or pitch the relative pose is planar, so
+// the SE(2) map of frames.hpp plus the height difference gives the same result with 2 sin/cos and no atan2.
+skills::Pose6 pose_in_frame(const skills::Pose6& pose, const skills::Pose6& frame) {
+  if (pose(3) == 0.0 && pose(4) == 0.0 && frame(3) == 0.0 && frame(4) == 0.0) {
+    const Eigen::Vector3d r = skills::se2_in_frame(Eigen::Vector3d(pose(0), pose(1), pose(5)), Eigen::Vector3d(frame(0), frame(1), frame(5)));
+    skills::Pose6 out;
+    out << r(0), r(1), pose(2) - frame(2), 0.0, 0.0, r(2);
+    return out;
+  }
+  return skills::se3_in_frame(pose, frame);
+}
+
 double hinge(double v) { return v > 0.0 ? v : 0.0; }
 
-double reach_violation(const Scene& s, double x, double y) { return hinge(std::hypot(x - s.base_x, y - s.base_y) - s.reach); }
+double reach_violation(const Scene& s, double x, double y) {
+  const double dx = x - s.base_x, dy = y - s.base_y;
+  return hinge(std::sqrt(dx * dx + dy * dy) - s.reach);
+}
 
 double table_violation(const Scene& s, double x, double y) {
   return hinge(s.table_x_lo - x) + hinge(x - s.table_x_hi) + hinge(s.table_y_lo - y) + hinge(y - s.table_y_hi);
@@ -272,7 +291,7 @@ void SkeletonObjective::apply_step(int k, const double* z, double* x, std::vecto
         G << x[kOx], x[kOy], x[kOz] + ext(2), 0.0, 0.0, x[kOyaw];
       }
       const skills::Pose6 ee0 = pose6(x + kEx);
-      const skills::Pose6 approach = skills::se3_in_frame(ee0, G);
+      const skills::Pose6 approach = pose_in_frame(ee0, G);
       // Carry: the grasp moves rigidly with the object, which translates and turns about the vertical.
       const double gx = var(0, x[kOx]), gy = var(1, x[kOy]), gz = var(2, x[kOz]);
       const double yaw = wrap(var(3, x[kOyaw]));
@@ -281,7 +300,7 @@ void SkeletonObjective::apply_step(int k, const double* z, double* x, std::vecto
       const double ox = G(0) - x[kOx], oy = G(1) - x[kOy], oz = G(2) - x[kOz];
       skills::Pose6 GT;
       GT << gx + c * ox - s * oy, gy + s * ox + c * oy, gz + oz, G(3), G(4), wrap(G(5) + dyaw);
-      const skills::Pose6 carry = skills::se3_in_frame(G, GT);
+      const skills::Pose6 carry = pose_in_frame(G, GT);
       if (has(kReach)) viol += reach_violation(sc, GT(0), GT(1));
       for (int i = 0; i < 6; ++i) {
         states[st.segments[0]](p, i) = approach(i);
@@ -296,7 +315,7 @@ void SkeletonObjective::apply_step(int k, const double* z, double* x, std::vecto
       skills::Pose6 G;
       G << x[kTx] + sgrip * std::cos(x[kTyaw]), x[kTy] + sgrip * std::sin(x[kTyaw]), sc.table_z + sc.hook_height, 0.0, 0.0, x[kTyaw];
       if (has(kReach)) viol += reach_violation(sc, G(0), G(1));
-      const skills::Pose6 approach = skills::se3_in_frame(pose6(x + kEx), G);
+      const skills::Pose6 approach = pose_in_frame(pose6(x + kEx), G);
       for (int i = 0; i < 6; ++i) states[st.segments[0]](p, i) = approach(i);
       set_pose(x + kEx, G);
       break;
@@ -318,7 +337,7 @@ void SkeletonObjective::apply_step(int k, const double* z, double* x, std::vecto
       ET << tx + sgrip * ux, ty + sgrip * uy, sc.table_z + sc.hook_height, 0.0, 0.0, tyaw;
       if (has(kReach)) viol += reach_violation(sc, ET(0), ET(1));
       if (has(kToolOnTable)) viol += table_violation(sc, tx, ty);
-      const skills::Pose6 place = skills::se3_in_frame(pose6(x + kEx), ET);
+      const skills::Pose6 place = pose_in_frame(pose6(x + kEx), ET);
       for (int i = 0; i < 6; ++i) states[st.segments[0]](p, i) = place(i);
       x[kTx] = tx, x[kTy] = ty, x[kTyaw] = tyaw;
       set_pose(x + kEx, ET);
@@ -340,7 +359,7 @@ void SkeletonObjective::apply_step(int k, const double* z, double* x, std::vecto
     case OperatorKind::tool_release: {
       skills::Pose6 ET = pose6(x + kEx);
       ET(2) += sc.release_lift;
-      const skills::Pose6 place = skills::se3_in_frame(pose6(x + kEx), ET);
+      const skills::Pose6 place = pose_in_frame(pose6(x + kEx), ET);
       for (int i = 0; i < 6; ++i) states[st.segments[0]](p, i) = place(i);
       set_pose(x + kEx, ET);
       break;

@@ -156,6 +156,13 @@ TEST_CASE("PM kinematics: the hook is placed behind the block and pulls it towar
   // Pulled by 0.3 m along the handle: the block is 0.3 m closer to the base (it moves radially).
   const Eigen::VectorXd& pulled = ev.subgoals[2];
   CHECK(std::hypot(pulled(kOx), pulled(kOy)) == Approx(std::hypot(g.initial(kOx), g.initial(kOy)) - 0.3));
+  // Gamma of the release (place skill): the start pose in the lifted goal frame is 0.1 m below it; the
+  // same as frames.hpp's se3_in_frame gives.
+  const lsp::skills::Pose6 before = pulled.segment<6>(kEx), after = ev.subgoals[3].segment<6>(kEx);
+  const lsp::skills::Pose6 rel = lsp::skills::se3_in_frame(before, after);
+  REQUIRE(ev.segment_states[3].size() == 1);
+  CHECK((ev.segment_states[3][0] - rel).cwiseAbs().maxCoeff() < 1e-12);
+  CHECK(rel(2) == Approx(-0.1));
   // Released: the gripper lifts 0.1 m, the hook stays.
   CHECK(ev.subgoals[3](kEz) == Approx(pulled(kEz) + 0.1));
   CHECK(ev.subgoals[3](kTx) == pulled(kTx));
