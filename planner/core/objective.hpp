@@ -63,6 +63,8 @@ struct ObjectiveWorkspace {
   Eigen::VectorXd violation;
   Eigen::VectorXd error;
   Eigen::VectorXd distance;
+  /// The states of all varying segments of one skill stacked, so that each skill is one TT batch.
+  tt::PointBatch stacked;
   int rows = 0;
 };
 
