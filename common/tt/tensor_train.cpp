@@ -44,6 +44,27 @@ MatrixXd times_left(const MatrixXd& left, int r0, int n, const MatrixXd& m) {
   return out;
 }
 
+// out = v * S for a row vector v (r0) and a row-major slice S (r0 x r1).
+inline void times_slice(const double* v, const double* s, int r0, int r1, double* out) {
+  for (int b = 0; b < r1; ++b) out[b] = v[0] * s[b];
+  for (int a = 1; a < r0; ++a) {
+    const double va = v[a];
+    const double* row = s + static_cast<Index>(a) * r1;
+    for (int b = 0; b < r1; ++b) out[b] += va * row[b];
+  }
+}
+
+// out = v * ((1 - w) S_lo + w S_hi), without forming the mixed slice.
+inline void times_mixed_slice(const double* v, const double* lo, const double* hi, double w, int r0, int r1, double* out) {
+  const double wl = 1.0 - w;
+  for (int b = 0; b < r1; ++b) out[b] = wl * v[0] * lo[b] + w * v[0] * hi[b];
+  for (int a = 1; a < r0; ++a) {
+    const double vl = wl * v[a], vh = w * v[a];
+    const Index off = static_cast<Index>(a) * r1;
+    for (int b = 0; b < r1; ++b) out[b] += vl * lo[off + b] + vh * hi[off + b];
+  }
+}
+
 // Points per OpenMP chunk: large enough to amortise scheduling, small enough to balance two cores.
 constexpr Index kChunk = 256;
 
@@ -62,6 +83,19 @@ TensorTrain::TensorTrain(std::vector<MatrixXd> cores, std::vector<int> sizes) : 
     r_prev = r_next;
   }
   if (r_prev != 1) throw std::invalid_argument("TensorTrain: last core has rank " + std::to_string(r_prev) + ", expected 1");
+  refresh_slices();
+}
+
+void TensorTrain::refresh_slices() {
+  slices_.resize(cores_.size());
+  for (std::size_t k = 0; k < cores_.size(); ++k) {
+    const int r0 = rank(static_cast<int>(k)), r1 = rank(static_cast<int>(k) + 1), n = sizes_[k];
+    std::vector<double>& out = slices_[k];
+    out.resize(static_cast<std::size_t>(r0) * n * r1);
+    for (int i = 0; i < n; ++i)
+      for (int a = 0; a < r0; ++a)
+        for (int b = 0; b < r1; ++b) out[(static_cast<std::size_t>(i) * r0 + a) * r1 + b] = cores_[k](static_cast<Index>(i) * r0 + a, b);
+  }
 }
 
 TensorTrain TensorTrain::rank_one(const std::vector<Eigen::VectorXd>& factors) {
@@ -123,16 +157,16 @@ Eigen::VectorXd TensorTrain::eval(const IndexBatch& idx) const {
   const int rmax = max_rank();
 #pragma omp parallel
   {
-    Eigen::RowVectorXd a(rmax), b(rmax);
+    std::vector<double> a(rmax), b(rmax);
 #pragma omp for schedule(static, kChunk)
     for (Index p = 0; p < n; ++p) {
-      a(0) = 1.0;
+      a[0] = 1.0;
       for (int k = 0; k < dims(); ++k) {
         const int r0 = rank(k), r1 = rank(k + 1);
-        b.head(r1).noalias() = a.head(r0) * slice(k, idx(p, k));
-        a.head(r1) = b.head(r1);
+        times_slice(a.data(), slices_[k].data() + static_cast<Index>(idx(p, k)) * r0 * r1, r0, r1, b.data());
+        std::swap(a, b);
       }
-      out(p) = a(0);
+      out(p) = a[0];
     }
   }
   return out;
@@ -146,21 +180,21 @@ Eigen::VectorXd TensorTrain::eval(const Grid& grid, const PointBatch& x) const {
   const int rmax = max_rank();
 #pragma omp parallel
   {
-    Eigen::RowVectorXd a(rmax), b(rmax), c(rmax);
+    std::vector<double> a(rmax), b(rmax);
 #pragma omp for schedule(static, kChunk)
     for (Index p = 0; p < n; ++p) {
-      a(0) = 1.0;
+      a[0] = 1.0;
       for (int k = 0; k < dims(); ++k) {
         const int r0 = rank(k), r1 = rank(k + 1);
         const Bracket br = grid.axis(k).bracket(x(p, k));
-        b.head(r1).noalias() = a.head(r0) * slice(k, br.lo);
-        if (br.w > 0.0) {
-          c.head(r1).noalias() = a.head(r0) * slice(k, br.lo + 1);
-          b.head(r1) = (1.0 - br.w) * b.head(r1) + br.w * c.head(r1);
-        }
-        a.head(r1) = b.head(r1);
+        const double* lo = slices_[k].data() + static_cast<Index>(br.lo) * r0 * r1;
+        if (br.w > 0.0)
+          times_mixed_slice(a.data(), lo, lo + static_cast<Index>(r0) * r1, br.w, r0, r1, b.data());
+        else
+          times_slice(a.data(), lo, r0, r1, b.data());
+        std::swap(a, b);
       }
-      out(p) = a(0);
+      out(p) = a[0];
     }
   }
   return out;
@@ -196,6 +230,7 @@ double TensorTrain::norm() const {
 
 TensorTrain& TensorTrain::operator*=(double s) {
   cores_.back() *= s;
+  for (double& v : slices_.back()) v *= s;
   return *this;
 }
 
@@ -243,6 +278,7 @@ void TensorTrain::orthogonalize_left() {
     cores_[k + 1] = times_left(cores_[k + 1], rank(k + 1), sizes_[k + 1], rr);
     cores_[k] = std::move(q);
   }
+  refresh_slices();
 }
 
 void TensorTrain::orthogonalize_right() {
@@ -257,6 +293,7 @@ void TensorTrain::orthogonalize_right() {
     cores_[k - 1] = times_right(cores_[k - 1], l.transpose());
     cores_[k] = from_right_unfolding(q.transpose(), static_cast<int>(r), n, r1);
   }
+  refresh_slices();
 }
 
 void TensorTrain::round(double rel_tol, int max_rank) {
@@ -283,6 +320,7 @@ void TensorTrain::round(double rel_tol, int max_rank) {
     cores_[k] = from_right_unfolding(svd.matrixV().leftCols(keep).transpose(), keep, n, r1);
     cores_[k - 1] = times_right(cores_[k - 1], us);
   }
+  refresh_slices();
 }
 
 std::vector<double> TensorTrain::full() const {

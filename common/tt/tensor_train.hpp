@@ -71,8 +71,15 @@ class TensorTrain {
   std::vector<double> full() const;
 
  private:
+  // Rebuilds slices_ after any change of cores_.
+  void refresh_slices();
+
   std::vector<Eigen::MatrixXd> cores_;
   std::vector<int> sizes_;
+  // The cores again, each slice as a contiguous row-major r_{k-1} x r_k block: evaluation walks a
+  // slice row by row (an axpy per row), which vectorises, where Eigen's dynamic-size vector-matrix
+  // product costs more in dispatch than in arithmetic at the small ranks value functions have.
+  std::vector<std::vector<double>> slices_;
 };
 
 }  // namespace lsp::tt
