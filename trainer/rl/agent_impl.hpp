@@ -14,7 +14,9 @@
 namespace lsp::trainer::detail {
 
 /// Network input of a state: continuous axes scaled to [-1, 1] over their box, categorical axes
-/// one-hot (a face index is a label, not a magnitude).
+/// one-hot (a face index is a label, not a magnitude). Wrapped angles stay linear too: (cos, sin)
+/// features gave lower returns on pull and pick at the quick budgets (SAC pick -38 against -16), and
+/// the Table I starts (centred half of the box) never come near the +-pi seam.
 class StateEncoder {
  public:
   StateEncoder() = default;

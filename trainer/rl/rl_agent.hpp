@@ -80,7 +80,9 @@ class RlAgent {
   void act(const tt::PointBatch& x, tt::PointBatch& u) const;
   /// Critic value at x, reward units (sum of gamma^t r). SAC: V(s) = min(Q1, Q2)(s, mu(s)) at the
   /// deterministic action mu(s) that act() returns (the policy that is rolled out in Table I), without
-  /// the entropy term; PPO: the learned state-value network. Thread-safe.
+  /// the -alpha log pi term of the soft value; the soft Q still holds the entropy bonus of later steps,
+  /// about alpha x entropy / (1 - gamma), small once alpha has decayed (stats().final_exploration).
+  /// PPO: the learned state-value network (of the stochastic training policy). Thread-safe.
   Eigen::VectorXd value(const tt::PointBatch& x) const;
   /// act() as a PolicyFunction; it refers to this agent's networks: keep the agent (or the agent it is
   /// moved into) alive while the function is used.
