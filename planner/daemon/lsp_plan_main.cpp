@@ -1,5 +1,6 @@
 // lsp-plan: command-line client of lsp-plannerd. Exit codes: 0 ok, 1 the daemon answered with an
-// error, 2 bad flags or input, 3 cannot connect, 4 no reply in time or the connection broke.
+// error, 2 bad flags or input, 3 cannot connect, 4 no reply in time or the connection broke, 5 no
+// solution reached the target (plan) or the executed plan did not (verify).
 
 #include <iostream>
 
@@ -11,7 +12,8 @@ int main(int argc, char** argv) {
   using namespace lsp::planner;
   CLI::App app{"lsp-plan: asks lsp-plannerd for plans, skills, domains and status over its Unix socket.\n"
                "Exit codes: 0 ok, 1 the daemon replied with an error, 2 bad flags or input, 3 cannot connect, "
-               "4 no reply within --timeout-ms or the connection broke."};
+               "4 no reply within --timeout-ms or the connection broke, 5 plan: no solution reached the target / "
+               "verify: the executed plan did not."};
   app.require_subcommand(1);
   app.fallthrough();  // --socket and --timeout-ms may follow the subcommand
   ClientOptions options;
@@ -47,12 +49,62 @@ int main(int argc, char** argv) {
                                         "METHOD stdin is a complete JSON-RPC request (or batch), sent unchanged; "
                                         "with METHOD stdin holds its params (empty: none)");
   raw->add_option("METHOD", raw_method, "Method to call with stdin as params");
-  // plan, verify: the planner core adds its subcommands here, each calling a run_* function.
+  PlanCommand plan_command;
+  PlanArgs& pa = plan_command.args;
+  const auto add_request_flags = [&](CLI::App* sub) {
+    sub->add_option("--domain", pa.domain, "Domain to plan in, as `lsp-plan domains` lists it (npm, ppm, pm)")->required();
+    sub->add_option("--target", pa.target,
+                    "Target object pose x,y,z,roll,pitch,yaw in m and rad (angles may be written pi/2, -3pi/4; _ leaves "
+                    "an entry unscored), e.g. 0.5,0.2,0.06,pi/2,0,0");
+    sub->add_option("--target-tool", pa.target_tool, "Target tool pose x,y,yaw in m and rad (domains with a tool: pm); _ = not scored");
+    sub->add_option("--initial", pa.initial, "Initial object pose x,y,z,roll,pitch,yaw in m and rad (default: the domain's geometry.json)");
+    sub->add_option("--initial-ee", pa.initial_ee, "Initial end-effector pose x,y,z,roll,pitch,yaw in m and rad (default: the domain's)");
+    sub->add_option("--initial-tool", pa.initial_tool, "Initial tool pose x,y,yaw in m and rad (pm; default: the domain's)");
+    sub->add_option("--solutions", pa.solutions, "Distinct solutions to return, 1-100 (default: the daemon's, 5)");
+    sub->add_option("--max-iterations", pa.max_iterations, "MCTS iterations, 1-1000000 (default: the daemon's, 100)");
+    sub->add_option("--seed", pa.seed, "Seed of every random choice of the planner (and of verify's noise), >= 0 (default 0)");
+    sub->add_option("--optimizer", pa.optimizer, "Subgoal optimiser: cem-md, shooting or ttgo (default cem-md)");
+    sub->add_option("--deadline-ms", pa.deadline_ms, "Planning deadline in ms, (0, 3600000] (default: the daemon's --default-deadline-ms)");
+    sub->add_flag("--json", options.json, "Print the daemon's result JSON unchanged");
+  };
+  auto* plan = app.add_subcommand("plan", "Plan to a target: prints each solution as a numbered skeleton with its subgoals "
+                                          "(object pose in m and degrees, tool pose, skill value V_k), objective and final "
+                                          "error. Exit 5 if no solution reached the target");
+  add_request_flags(plan);
+  plan->add_flag("--verify", pa.verify, "Also verify every solution by rollouts of the skill policies (the 'verified' field)");
+  plan->add_option("--svg", plan_command.svg_path, "Write a drawing of the plans to this SVG file: top view of the scene with the "
+                                                   "object at the start, every subgoal and the target, side view of flips and lifts");
+  auto* verify = app.add_subcommand("verify", "Verify one solution by rolling the skill policies out in simulation: prints per-step "
+                                              "success and residual and the executed final error. The solution is planned now with "
+                                              "the same flags as plan, or read with --plan. Exit 5 if it is not verified");
+  add_request_flags(verify);
+  verify->add_option("--plan", plan_command.plan_file, "File holding the output of `lsp-plan plan --json` to take the solution from "
+                                                       "(default: plan now)");
+  verify->add_option("--solution", plan_command.solution, "Which solution to verify, 1-based, 1-100")
+      ->check(CLI::Range(1, 100))->capture_default_str();
+  verify->add_option("--steps", plan_command.steps, "Simulation steps per skill segment, 1-10000000 (default: the daemon's, 500)")
+      ->check(CLI::Range(1, 10'000'000));
+  verify->add_option("--observation-noise", plan_command.observation_noise,
+                     "Standard deviation of Gaussian noise on every observed state, m and rad, 0-1 (default 0)")
+      ->check(CLI::Range(0.0, 1.0));
+  verify->add_option("--disturbance-m", plan_command.disturbance_m,
+                     "Push disturbance along each position axis, m, -1 to 1 (default: none); with --disturbance-step")
+      ->check(CLI::Range(-1.0, 1.0));
+  verify->add_option("--disturbance-step", plan_command.disturbance_step,
+                     "Simulation step of every segment at which the disturbance acts, -1 (none) to 10000000")
+      ->check(CLI::Range(-1, 10'000'000));
 
   try {
     app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : exit_code::usage;
+    // One line naming the flag and what it accepts (CLI11's message), then exit 2.
+    std::cerr << "lsp-plan: " << e.what() << " (see lsp-plan " << (plan->parsed() ? "plan " : verify->parsed() ? "verify " : "")
+              << "--help)\n";
+    return exit_code::usage;
   }
   if (status->parsed()) return run_status(options, std::cout, std::cerr);
   if (skills->parsed()) return run_skills(options, std::cout, std::cerr);
@@ -61,5 +113,7 @@ int main(int argc, char** argv) {
   if (load->parsed())
     return run_load_command(options, load_method, load_params, load_clients, load_requests, std::cout, std::cerr);
   if (raw->parsed()) return run_raw(options, raw_method, std::cin, std::cout, std::cerr);
+  if (plan->parsed()) return run_plan(options, plan_command, std::cout, std::cerr);
+  if (verify->parsed()) return run_verify(options, plan_command, std::cout, std::cerr);
   return exit_code::usage;
 }

@@ -1,7 +1,10 @@
 #include "planner/daemon/plan_client.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
+#include <cstring>
+#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <iterator>
@@ -9,6 +12,8 @@
 #include <thread>
 
 #include "planner/daemon/load_generator.hpp"
+#include "planner/daemon/plan_format.hpp"
+#include "planner/daemon/plan_svg.hpp"
 #include "planner/daemon/rpc_client.hpp"
 
 namespace lsp::planner {
@@ -39,6 +44,9 @@ int guarded(std::ostream& err, Body&& body) {
   } catch (const ClientFailure& e) {
     err << "lsp-plan: " << e.what() << "\n";
     return e.code();
+  } catch (const std::exception& e) {  // a reply without the fields a subcommand reads
+    err << "lsp-plan: unexpected reply from the daemon: " << e.what() << "\n";
+    return exit_code::server_error;
   }
 }
 
@@ -66,6 +74,72 @@ bool is_notification(const nlohmann::json& request) {
     return !request.empty() &&
            std::all_of(request.begin(), request.end(), [](const nlohmann::json& r) { return is_notification(r); });
   return request.is_object() && request.contains("method") && !request.contains("id");
+}
+
+// The plan request for the flags; a bad flag is a usage error.
+nlohmann::json checked_plan_request(const PlanArgs& args) {
+  try {
+    return plan_request(args);
+  } catch (const std::invalid_argument& e) {
+    throw ClientFailure(exit_code::usage, e.what());
+  }
+}
+
+// The domain's geometry.json: from the daemon's `domains` reply, else from the domain directory the
+// reply names (a daemon that does not serve it); null if neither has it.
+nlohmann::json domain_geometry(const ClientOptions& options, const std::string& domain) {
+  const nlohmann::json r = call_daemon(options, "domains", {{"name", domain}});
+  if (!r.contains("domains") || !r["domains"].is_array() || r["domains"].empty()) return nullptr;
+  const auto& d = r["domains"][0];
+  if (d.contains("geometry") && d["geometry"].is_object()) return d["geometry"];
+  if (d.contains("dir") && d["dir"].is_string()) {
+    std::ifstream in(d["dir"].get<std::string>() + "/geometry.json");
+    if (in) {
+      const nlohmann::json g = nlohmann::json::parse(in, nullptr, false);
+      if (!g.is_discarded()) return g;
+    }
+  }
+  return nullptr;
+}
+
+// A malformed reply from the daemon (a field missing or of the wrong type).
+ClientFailure bad_reply(const std::string& method, const std::exception& e) {
+  return ClientFailure(exit_code::server_error, method + ": unexpected reply: " + e.what());
+}
+
+void write_text_file(const std::string& path, const std::string& text, const std::string& flag) {
+  std::ofstream f(path, std::ios::binary | std::ios::trunc);
+  if (f) f << text;
+  if (!f) throw ClientFailure(exit_code::usage, flag + ": cannot write '" + path + "': " + std::strerror(errno));
+}
+
+std::string title_of(const nlohmann::json& request, const nlohmann::json& result) {
+  std::string t = request.value("domain", std::string("?")) + ": plan to target";
+  const nlohmann::json target = request.value("target", nlohmann::json::object());
+  for (const auto& [part, values] : target.items()) {
+    t += " " + part + " (";
+    for (std::size_t i = 0; i < values.size(); ++i) {
+      std::ostringstream v;
+      if (values[i].is_number()) v << std::fixed << std::setprecision(i >= 3 || (part == "tool" && i == 2) ? 2 : 3) << values[i].get<double>();
+      else v << "_";
+      t += (i ? ", " : "") + v.str();
+    }
+    t += ")";
+  }
+  const std::size_t n = result.contains("solutions") && result["solutions"].is_array() ? result["solutions"].size() : 0;
+  return t + ", " + std::to_string(n) + (n == 1 ? " solution" : " solutions") + " (m, rad)";
+}
+
+// Reads a `plan` result from a file: the result object itself or a whole JSON-RPC response.
+nlohmann::json read_plan_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ClientFailure(exit_code::usage, "--plan: cannot read '" + path + "': " + std::strerror(errno));
+  nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  if (j.is_discarded()) throw ClientFailure(exit_code::usage, "--plan: '" + path + "' is not JSON (expected the output of lsp-plan plan --json)");
+  if (j.is_object() && j.contains("result")) j = j["result"];
+  if (!j.is_object() || !j.contains("solutions") || !j["solutions"].is_array())
+    throw ClientFailure(exit_code::usage, "--plan: '" + path + "' has no 'solutions' array (expected the output of lsp-plan plan --json)");
+  return j;
 }
 
 }  // namespace
@@ -104,6 +178,71 @@ void print_table(std::ostream& out, const std::vector<std::string>& header,
   };
   if (!header.empty()) line(header);
   for (const auto& row : rows) line(row);
+}
+
+int run_plan(const ClientOptions& options, const PlanCommand& command, std::ostream& out, std::ostream& err) {
+  return guarded(err, [&] {
+    const nlohmann::json request = checked_plan_request(command.args);
+    const bool human = !options.json;
+    const nlohmann::json geometry =
+        human || !command.svg_path.empty() ? domain_geometry(options, command.args.domain) : nlohmann::json();
+    const nlohmann::json result = call_daemon(options, "plan", request);
+    try {
+      if (human) print_plan(out, request, result, geometry);
+      else out << result.dump() << "\n";
+      if (!command.svg_path.empty()) {
+        if (geometry.is_null())
+          throw ClientFailure(exit_code::server_error, "--svg: the daemon sent no geometry for domain '" + command.args.domain + "'");
+        write_text_file(command.svg_path,
+                        plan_svg(geometry, initial_configuration(geometry, request), request["target"], result, title_of(request, result)),
+                        "--svg");
+        (human ? out : err) << (human ? "\n" : "lsp-plan: ") << "drawing: " << command.svg_path << "\n";
+      }
+      return result.at("solutions").empty() ? exit_code::not_reached : exit_code::ok;
+    } catch (const ClientFailure&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw bad_reply("plan", e);
+    }
+  });
+}
+
+int run_verify(const ClientOptions& options, const PlanCommand& command, std::ostream& out, std::ostream& err) {
+  return guarded(err, [&] {
+    const nlohmann::json request = checked_plan_request(command.args);
+    if (command.solution < 1 || command.solution > 100)
+      throw ClientFailure(exit_code::usage, "--solution: expected an integer in [1, 100], got " + std::to_string(command.solution));
+    const nlohmann::json plan = command.plan_file.empty() ? call_daemon(options, "plan", request) : read_plan_file(command.plan_file);
+    const auto& solutions = plan.at("solutions");
+    if (solutions.empty())
+      throw ClientFailure(exit_code::not_reached, "verify: the plan has no solution to verify (none reached the target)");
+    if (command.solution > static_cast<int>(solutions.size()))
+      throw ClientFailure(exit_code::usage, "--solution: expected 1.." + std::to_string(solutions.size()) + " (the plan has " +
+                                                std::to_string(solutions.size()) + "), got " + std::to_string(command.solution));
+    const nlohmann::json& s = solutions[command.solution - 1];
+    if (!s.contains("actions") || !s.contains("z"))
+      throw ClientFailure(exit_code::usage, "verify: solution " + std::to_string(command.solution) + " has no 'actions' and 'z' to verify");
+    nlohmann::json params{{"domain", request["domain"]}, {"target", request["target"]}, {"actions", s["actions"]}, {"z", s["z"]}};
+    if (request.contains("initial")) params["initial"] = request["initial"];
+    if (request.contains("seed")) params["seed"] = request["seed"];
+    if (command.steps) params["steps"] = *command.steps;
+    if (command.observation_noise) params["observation_noise"] = *command.observation_noise;
+    if (command.disturbance_m) params["disturbance_m"] = *command.disturbance_m;
+    if (command.disturbance_step) params["disturbance_step"] = *command.disturbance_step;
+    const nlohmann::json result = call_daemon(options, "verify", params);
+    try {
+      if (options.json) {
+        out << result.dump() << "\n";
+      } else {
+        std::string chain;
+        for (const auto& a : s["actions"]) chain += (chain.empty() ? "" : " -> ") + a.get<std::string>();
+        print_verification(out, command.args.domain + " solution " + std::to_string(command.solution) + " (" + chain + ")", result);
+      }
+      return result.at("verified").get<bool>() ? exit_code::ok : exit_code::not_reached;
+    } catch (const std::exception& e) {
+      throw bad_reply("verify", e);
+    }
+  });
 }
 
 int run_status(const ClientOptions& options, std::ostream& out, std::ostream& err) {

@@ -3,11 +3,14 @@
 // or, with --json, exactly as the daemon sent its result; each returns the process exit code.
 
 #include <iosfwd>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
+
+#include "planner/daemon/plan_args.hpp"
 
 namespace lsp::planner {
 
@@ -18,6 +21,7 @@ inline constexpr int server_error = 1;    ///< the daemon answered with a JSON-R
 inline constexpr int usage = 2;           ///< bad flags or bad input on stdin
 inline constexpr int cannot_connect = 3;  ///< no daemon at the socket path
 inline constexpr int no_reply = 4;        ///< connected, but the reply did not come in time or the link broke
+inline constexpr int not_reached = 5;     ///< plan: no solution reached the target; verify: the rollout did not
 }  // namespace exit_code
 
 struct ClientOptions {
@@ -51,6 +55,34 @@ nlohmann::json call_daemon(const ClientOptions& options, const std::string& meth
 /// (two spaces between).
 void print_table(std::ostream& out, const std::vector<std::string>& header,
                  const std::vector<std::vector<std::string>>& rows);
+
+/// What `lsp-plan plan` and `lsp-plan verify` are asked to do beyond ClientOptions.
+struct PlanCommand {
+  /// The plan request's flags.
+  PlanArgs args;
+  /// Write the drawing of the plan (plan_svg.hpp) to this file; empty: none.
+  std::string svg_path;
+  /// verify: a `plan --json` output (or a whole JSON-RPC response to `plan`) to take the solution
+  /// from; empty: ask the daemon to plan first with `args`.
+  std::string plan_file;
+  /// verify: which solution, 1-based; [1, 100].
+  int solution = 1;
+  /// verify: simulation steps per skill segment; unset: the daemon's (500); [1, 1e7].
+  std::optional<int> steps;
+  /// verify: standard deviation of Gaussian noise on every observed state (m, rad); unset: 0; [0, 1].
+  std::optional<double> observation_noise;
+  /// verify: push disturbance of this many m along each position axis; unset: none; [-1, 1].
+  std::optional<double> disturbance_m;
+  /// verify: ... at this step of every segment; unset: none (-1); [-1, 1e7].
+  std::optional<int> disturbance_step;
+};
+
+/// Plans and prints every solution (plan_format.hpp) or, with --json, the result unchanged; writes
+/// the SVG when asked. Exit 0 with a solution, not_reached without one.
+int run_plan(const ClientOptions& options, const PlanCommand& command, std::ostream& out, std::ostream& err);
+/// Verifies one solution (planned now or read from plan_file) by policy rollouts in the daemon and
+/// prints per-step success and the final error. Exit 0 if verified, not_reached if not.
+int run_verify(const ClientOptions& options, const PlanCommand& command, std::ostream& out, std::ostream& err);
 
 int run_status(const ClientOptions& options, std::ostream& out, std::ostream& err);
 int run_skills(const ClientOptions& options, std::ostream& out, std::ostream& err);

@@ -1,6 +1,7 @@
 #include "planner/daemon/planner_state.hpp"
 
 #include <algorithm>
+#include <fstream>
 #include <stdexcept>
 #include <system_error>
 
@@ -146,6 +147,13 @@ std::shared_ptr<const PlannerState> load_planner_state(const PlannerStateOptions
         loaded.task = std::make_shared<const pddl::Task>(pddl::load_task(dir));
       loaded.summary = domain_summary(name, loaded.domain, loaded.task.get());
       loaded.summary["dir"] = dir.string();
+      // The geometric spec as written (angles may be "pi/2" strings), so that a client can draw plans
+      // without the domain's files; the plan service validates it for planning.
+      if (fs::is_regular_file(dir / "geometry.json")) {
+        std::ifstream in(dir / "geometry.json");
+        const nlohmann::json geometry = nlohmann::json::parse(in, nullptr, false);
+        if (!geometry.is_discarded()) loaded.summary["geometry"] = geometry;
+      }
       state->domains.push_back(std::move(loaded));
     } catch (const std::exception& e) {
       failures.push_back(std::string("domain '") + name + "': " + e.what());  // ParseError names file and line

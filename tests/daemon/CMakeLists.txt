@@ -14,3 +14,15 @@ if(TARGET lsp-plannerd AND TARGET lsp-plan)
     target_compile_definitions(test_daemon_integration PRIVATE LSP_TEST_HAVE_STORE=1)
   endif()
 endif()
+# lsp-plan plan/verify: flags, the human formatter and the SVG on fixed results; the real client
+# against a real daemon when lsp-train can train a tiny store for it.
+if(TARGET lsp_plan_client AND TARGET lsp-plannerd AND TARGET lsp-plan)
+  lsp_add_test(test_plan_client SOURCES test_plan_client.cpp daemon_harness.cpp LIBS lsp_plan_client lsp_rpc)
+  target_compile_definitions(test_plan_client PRIVATE LSP_DOMAINS_DIR="${PROJECT_SOURCE_DIR}/models/domains"
+    LSP_PLANNERD_PATH="$<TARGET_FILE:lsp-plannerd>" LSP_PLAN_PATH="$<TARGET_FILE:lsp-plan>")
+  add_dependencies(test_plan_client lsp-plannerd lsp-plan)
+  if(TARGET lsp-train)
+    target_compile_definitions(test_plan_client PRIVATE LSP_TRAIN_PATH="$<TARGET_FILE:lsp-train>")
+    add_dependencies(test_plan_client lsp-train)
+  endif()
+endif()
