@@ -20,7 +20,8 @@ namespace lsp::trainer {
 /// Settings shared by SAC and PPO. The discount is the skill's gamma() (0.99, paper Sec. V-A), so the
 /// critics estimate the same discounted return Rc that Table I compares against.
 struct RlRunConfig {
-  /// Training budget: environment transitions summed over the parallel episodes; [1, 1e10].
+  /// Training budget: environment transitions summed over the parallel episodes, rounded up to a
+  /// multiple of envs; [1, 1e10].
   std::int64_t env_steps = 20000;
   /// Episodes simulated in parallel through one batched Skill::step call per time step; [1, 65536].
   int envs = 16;
