@@ -6,6 +6,8 @@
 #include <set>
 #include <stdexcept>
 
+#include <time.h>
+
 #include <omp.h>
 #include <spdlog/spdlog.h>
 
@@ -15,6 +17,13 @@ namespace lsp::planner {
 namespace {
 
 double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+// CPU time of the calling thread, ms.
+double thread_cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+}
 
 std::uint64_t splitmix(std::uint64_t x) {
   x += 0x9e3779b97f4a7c15ULL;
@@ -113,13 +122,16 @@ void sort_solutions(std::vector<Solution>& v) {
 }
 
 PlanResult plan_lsp(const PlanningDomain& d, const PlanQuery& q, const PlannerConfig& c, SkeletonCache& cache, Clock::time_point t0,
-                    const Termination& term) {
+                    double cpu0, const Termination& term) {
   PlanResult res;
   SkeletonEvaluator eval = [&](const std::vector<int>& ops, const pddl::SymbolicState& s) {
     if (term.timed_out()) return false;  // not cached: out of time, nothing learned
     if (q.symbolic_goal && !pddl::satisfies(s, *q.symbolic_goal)) return false;
     const bool reached = cache.get(ops).reached;
-    if (reached && res.stats.first_solution_ms < 0) res.stats.first_solution_ms = ms_since(t0);
+    if (reached && res.stats.first_solution_ms < 0) {
+      res.stats.first_solution_ms = ms_since(t0);
+      res.stats.first_solution_cpu_ms = thread_cpu_ms() - cpu0;
+    }
     return reached;
   };
   Mcts mcts(d.task, q.symbolic_init, eval, c.mcts, q.seed);
@@ -131,7 +143,7 @@ PlanResult plan_lsp(const PlanningDomain& d, const PlanQuery& q, const PlannerCo
 }
 
 PlanResult plan_stap(const PlanningDomain& d, const PlanQuery& q, const PlannerConfig& c, SkeletonCache& cache, Clock::time_point t0,
-                     const Termination& term) {
+                     double cpu0, const Termination& term) {
   PlanResult res;
   if (!q.symbolic_goal) throw std::invalid_argument("symbolic_goal: the STAP baseline needs a symbolic goal");
   // Breadth-first over symbolic states (duplicates pruned), operators in index order: skeletons reaching
@@ -158,7 +170,10 @@ PlanResult plan_stap(const PlanningDomain& d, const PlanQuery& q, const PlannerC
       ++tried;
       const CacheEntry& e = cache.get(it.ops);
       if (e.reached) {
-        if (res.stats.first_solution_ms < 0) res.stats.first_solution_ms = ms_since(t0);
+        if (res.stats.first_solution_ms < 0) {
+          res.stats.first_solution_ms = ms_since(t0);
+          res.stats.first_solution_cpu_ms = thread_cpu_ms() - cpu0;
+        }
         add_distinct(res.solutions, e.solution);
         if (++found >= term.solutions) {
           res.stats.status = "solved";
@@ -231,6 +246,7 @@ PlanResult plan(const PlanningDomain& domain, const SkillLibrary& library, const
   if (config.threads < 0) throw std::invalid_argument("planner.threads: must be >= 0, got " + std::to_string(config.threads));
   const OmpThreads threads(config.threads);
   const auto t0 = Clock::now();
+  const double cpu0 = thread_cpu_ms();
   Termination term;
   term.max_iterations = q.max_iterations;
   term.solutions = q.solutions;
@@ -240,7 +256,7 @@ PlanResult plan(const PlanningDomain& domain, const SkillLibrary& library, const
   oc.lambda = q.lambda;
   if (q.mode == PlanMode::stap) oc.path_cost = ObjectiveConfig::PathCost::euclidean;
   SkeletonCache cache(domain, library, q, config, oc);
-  PlanResult res = q.mode == PlanMode::stap ? plan_stap(domain, q, config, cache, t0, term) : plan_lsp(domain, q, config, cache, t0, term);
+  PlanResult res = q.mode == PlanMode::stap ? plan_stap(domain, q, config, cache, t0, cpu0, term) : plan_lsp(domain, q, config, cache, t0, cpu0, term);
   sort_solutions(res.solutions);
   res.stats.optimizer_calls = cache.calls();
   res.stats.screened = cache.screened();

@@ -121,6 +121,9 @@ struct PlanStats {
   double elapsed_ms = 0.0;
   /// Time until the first solution, ms; negative when none was found.
   double first_solution_ms = -1.0;
+  /// CPU time of the planning thread until the first solution, ms (its OpenMP helpers not counted;
+  /// on a loaded machine this, not the wall time, compares variants); negative when none was found.
+  double first_solution_cpu_ms = -1.0;
   /// Outcome: solved, timeout, iterations_exhausted, tree_exhausted, no_skeleton.
   std::string status;
 };

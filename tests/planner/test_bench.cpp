@@ -12,6 +12,8 @@
 #include <random>
 #include <set>
 
+#include <spdlog/spdlog.h>
+
 #include "planner/core/planner.hpp"
 #include "planner_fixtures.hpp"
 
@@ -25,15 +27,22 @@ std::string join(const std::vector<std::string>& v) {
   return s;
 }
 
-double median(std::vector<double> v) {
+// Quantile by the nearest-rank rule (q = 0.5: the upper median of an even count, as before).
+double quantile(std::vector<double> v, double q) {
   std::sort(v.begin(), v.end());
-  return v.empty() ? -1.0 : v[v.size() / 2];
+  if (v.empty()) return -1.0;
+  const std::size_t i = std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())));
+  return v[i];
 }
+double median(const std::vector<double>& v) { return quantile(v, 0.5); }
 
 }  // namespace
 
 TEST_CASE("planner benchmark: families, final error, time to first solution", "[.bench]") {
   const char* store = std::getenv("LSP_BENCH_STORE");
+  // LSP_BENCH_LOG=debug shows each skeleton's optimisation (generations, error, time).
+  if (const char* lvl = std::getenv("LSP_BENCH_LOG")) spdlog::set_level(spdlog::level::from_str(lvl));
+  if (store && !*store) store = nullptr;
   const SkillLibrary lib = store ? load_skill_library(store, {"pick", "pivot", "place", "pull", "push"}) : test::synthetic_library();
   // Paper Table II, CEM-MD final errors; Sec. V-C skeleton families.
   const std::map<std::string, double> paper_error{{"npm", 0.02}, {"ppm", 0.05}, {"pm", 0.03}};
@@ -42,12 +51,18 @@ TEST_CASE("planner benchmark: families, final error, time to first solution", "[
       {"ppm", {"push_edge-pick_edge", "pull_edge-pick_edge", "push_wall-pivot-pull_center-pick_center",
                "pull_wall-pivot-pull_center-pick_center"}},
       {"pm", {"pick_tool-place_toolmove-pull_tool-place_tool-pick_object"}}};
+  // LSP_BENCH_DOMAINS=ppm,pm and LSP_BENCH_TARGETS=N narrow the run (profiling); the checks then
+  // cover what ran.
+  const char* only = std::getenv("LSP_BENCH_DOMAINS");
+  const char* targets_env = std::getenv("LSP_BENCH_TARGETS");
+  const int targets = targets_env && *targets_env ? std::max(1, std::atoi(targets_env)) : 10;
   for (const auto& [name, fam] : families) {
+    if (only && *only && ("," + std::string(only) + ",").find("," + name + ",") == std::string::npos) continue;
     const PlanningDomain d = load_planning_domain(test::domains_dir() + "/" + name);
     std::mt19937_64 rng(1000);
-    std::vector<double> first, cpu, err;
+    std::vector<double> first, first_cpu, cpu, err;
     std::set<std::string> found;
-    for (int i = 0; i < 10; ++i) {
+    for (int i = 0; i < targets; ++i) {
       PlanQuery q;
       q.initial = d.geometry.initial;
       q.target = test::random_target(d.geometry, rng, i % 2 == 0);
@@ -58,6 +73,7 @@ TEST_CASE("planner benchmark: families, final error, time to first solution", "[
       cpu.push_back(1e3 * double(std::clock() - c0) / CLOCKS_PER_SEC);
       REQUIRE_FALSE(r.solutions.empty());
       first.push_back(r.stats.first_solution_ms);
+      first_cpu.push_back(r.stats.first_solution_cpu_ms);
       err.push_back(r.solutions[0].evaluation.final_error);
       for (const auto& s : r.solutions) {
         CHECK(fam.count(join(s.actions)) == 1);
@@ -65,9 +81,10 @@ TEST_CASE("planner benchmark: families, final error, time to first solution", "[
       }
       CHECK(r.solutions[0].evaluation.final_error <= paper_error.at(name));
     }
-    CHECK(found == fam);
-    WARN(name << ": first solution median " << median(first) << " ms (max " << *std::max_element(first.begin(), first.end())
-              << "), CPU per plan median " << median(cpu) << " ms, final error median " << median(err) << " (max "
-              << *std::max_element(err.begin(), err.end()) << ")");
+    if (targets == 10) CHECK(found == fam);
+    WARN(name << ": first solution median " << median(first) << " ms (p90 " << quantile(first, 0.9) << ", max "
+              << *std::max_element(first.begin(), first.end()) << "); its thread CPU median " << median(first_cpu) << " ms (p90 "
+              << quantile(first_cpu, 0.9) << "); CPU per plan median " << median(cpu) << " ms; final error median " << median(err)
+              << " (max " << *std::max_element(err.begin(), err.end()) << ")");
   }
 }
