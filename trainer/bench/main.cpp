@@ -19,6 +19,16 @@ int main(int argc, char** argv) {
 
   // One registration line per subcommand.
   lsp::trainer::add_tt_bench(app);
+#if LSP_BENCH_HAS_TTPI
+  lsp::trainer::add_skills_bench(app);
+#endif
+#if LSP_BENCH_HAS_PLANNER
+  lsp::trainer::add_optimizers_bench(app);
+  lsp::trainer::add_planners_bench(app);
+#endif
+#if LSP_BENCH_HAS_DAEMON
+  lsp::trainer::add_daemon_bench(app);
+#endif
 
   try {
     app.parse(argc, argv);
