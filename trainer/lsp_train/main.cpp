@@ -198,7 +198,7 @@ int main(int argc, char** argv) {
 
   std::string skill, store = "models/store", profile = "quick", format = "text";
   int threads = 0;
-  std::optional<int> iterations, rmax, nodes, backups, starts, pairs;
+  std::optional<int> iterations, rmax, nodes, backups, top_k, starts, pairs;
   std::optional<double> eps;
   std::optional<std::uint64_t> seed;
 
@@ -215,6 +215,7 @@ int main(int argc, char** argv) {
   train->add_option("--rmax", rmax, "Largest TT rank of V and A, overrides the profile; >= 1");
   train->add_option("--nodes", nodes, "Nodes of every continuous state axis, overrides the profile; [2, 100000]");
   train->add_option("--backups", backups, "Bellman backups of V per policy iteration, overrides the profile; [1, 1000]");
+  train->add_option("--top-k", top_k, "Beam width of the policy's top-k search over actions, overrides the profile; [1, 1000000]");
 
   auto* eval = app.add_subcommand("eval", "Evaluate a stored skill: success rate over random starts (rollouts of its TT policy) and value "
                                           "prediction over random state pairs (sign of V(x1) - V(x2) vs sign of Rc(x1) - Rc(x2)).");
@@ -251,6 +252,7 @@ int main(int argc, char** argv) {
       req.rmax = rmax;
       req.nodes = nodes;
       req.backups = backups;
+      req.top_k = top_k;
       return run_train(skill, store, req, threads);
     }
     if (*eval) return run_eval(skill, store, starts, pairs, seed, format, threads);

@@ -24,10 +24,12 @@ struct EvalConfig {
   int starts = 1000;
   /// Random state pairs for the value prediction; [0, 1e7].
   int pairs = 1000;
-  /// Starts are drawn from the centred fraction of every continuous state axis; (0, 1].
-  double start_fraction = 0.5;
-  /// Pair states are drawn from the centred fraction of every continuous state axis; (0, 1].
-  double pair_fraction = 0.5;
+  /// Starts are drawn from the centred fraction of every continuous state axis; (0, 1]. 1: the whole
+  /// state domain, as the paper evaluates ("1000 initial states in skill domains").
+  double start_fraction = 1.0;
+  /// Pair states are drawn from the centred fraction of every continuous state axis; (0, 1]. 1: the
+  /// whole state domain ("1000 state pairs in the state domain").
+  double pair_fraction = 1.0;
   /// Horizon T (steps) and block size of the rollouts; Rc is truncated at T.
   policy::RolloutConfig rollout{};
   /// Seed of the random starts and pairs.

@@ -8,11 +8,26 @@ namespace lsp::trainer {
 namespace {
 
 // Grid resolution and solver settings per (profile, skill). Node counts are odd so that 0 (the goal)
-// is a node; action grids include 0 so the policy can stop.
+// is a node; action grids include 0 so the policy can stop. What the measurements behind them showed
+// (lsp-train train/eval on the shared 2-core machine, see the report of issue 3):
+//  - State resolution bounds the success rate: between two nodes the interpolated A can prefer
+//    "stop" (the goal node penalises motion), so without refinement pull stalled ~half a cell from the
+//    goal (21 nodes: 0.78 success, 41: 1.0). The one-step lookahead refinement removes the stall
+//    (pull, 21 nodes: 1.0 after one iteration), so 21 nodes suffice where ranks are the limit.
+//  - Action resolution drives the rank of A. pick with 5 velocity nodes per axis: A cross error 0.1-0.3
+//    at rank 30-60 and the iteration diverged; with 3 nodes: error 0.01-0.03, success 1.0. The
+//    refinement chooses among the top-k candidates by lookahead, so a coarse action grid costs little.
+//  - V horizon: one backup per iteration gives a V over `iterations` steps. pull and pivot need ~3 per
+//    iteration for the value prediction on the whole domain (pull paper: 0.965 -> 0.993); pick and push
+//    diverged with more than one (ranks saturate), so they keep one.
+//  - push: V and A ranks grow by ~5-10 per iteration and the iteration degrades once they reach rmax
+//    (validation success peaks at 0.3-0.6 around iteration 8-11, then falls); keep_best returns the
+//    peak. Reaching the paper's 1.0 needs more rank than fits the time budget here.
 struct Setting {
   int state_nodes;        // every continuous state axis, unless the skill overrides below say otherwise
   int action_nodes;       // every continuous action axis
   int iterations;
+  int backups;            // Bellman backups of V per iteration
   double eps_v, eps_a;    // cross eps of V and A
   int rmax_v, rmax_a;
   int sweeps;             // cross max_sweeps
@@ -26,27 +41,27 @@ Setting setting(const std::string& profile, const std::string& skill) {
   // profile: tiny / quick / paper
   const int p = profile == "tiny" ? 0 : profile == "quick" ? 1 : 2;
   if (skill == "push") {
-    const Setting s[3] = {{21, 3, 9, 3e-3, 3e-3, 20, 20, 3, 4, 600, 32, 64},
-                          {21, 3, 10, 3e-3, 3e-3, 30, 30, 4, 10, 800, 64, 200},
-                          {31, 9, 20, 1e-3, 1e-3, 60, 60, 5, 10, 800, 64, 1000}};
+    const Setting s[3] = {{21, 3, 9, 1, 3e-3, 3e-3, 20, 20, 3, 4, 600, 32, 64},
+                          {21, 3, 11, 1, 3e-3, 3e-3, 50, 50, 4, 10, 800, 64, 200},
+                          {21, 3, 12, 1, 3e-3, 3e-3, 60, 60, 5, 30, 800, 64, 1000}};
     return s[p];
   }
   if (skill == "pivot") {
-    const Setting s[3] = {{11, 5, 3, 1e-2, 1e-2, 10, 10, 3, 4, 200, 32, 64},
-                          {31, 11, 10, 1e-3, 1e-3, 30, 30, 4, 10, 200, 64, 200},
-                          {51, 21, 20, 1e-4, 1e-4, 60, 60, 5, 10, 200, 64, 1000}};
+    const Setting s[3] = {{11, 5, 3, 1, 1e-2, 1e-2, 10, 10, 3, 4, 200, 32, 64},
+                          {31, 11, 10, 3, 1e-3, 1e-3, 30, 30, 4, 10, 200, 64, 200},
+                          {51, 21, 20, 3, 1e-4, 1e-4, 60, 60, 5, 10, 200, 64, 1000}};
     return s[p];
   }
   if (skill == "pull") {
-    const Setting s[3] = {{21, 3, 3, 1e-2, 1e-2, 10, 10, 3, 4, 300, 32, 64},
-                          {21, 5, 10, 3e-3, 3e-3, 30, 30, 4, 10, 300, 64, 200},
-                          {31, 5, 20, 1e-3, 1e-3, 60, 60, 5, 10, 300, 64, 1000}};
+    const Setting s[3] = {{21, 3, 3, 1, 1e-2, 1e-2, 10, 10, 3, 4, 300, 32, 64},
+                          {21, 5, 10, 3, 3e-3, 3e-3, 30, 30, 4, 10, 300, 64, 200},
+                          {31, 5, 20, 3, 1e-3, 1e-3, 60, 60, 5, 10, 300, 64, 1000}};
     return s[p];
   }
   // pick, place: 6-D poses, 6-D velocities.
-  const Setting s[3] = {{21, 3, 3, 3e-3, 3e-3, 16, 16, 3, 4, 300, 32, 64},
-                        {21, 3, 10, 3e-3, 3e-3, 30, 30, 4, 10, 300, 64, 200},
-                        {31, 3, 20, 1e-3, 1e-3, 60, 60, 5, 10, 300, 64, 1000}};
+  const Setting s[3] = {{21, 3, 2, 1, 3e-3, 3e-3, 16, 16, 4, 4, 300, 32, 64},
+                        {21, 3, 10, 1, 3e-3, 3e-3, 30, 30, 4, 10, 300, 64, 200},
+                        {21, 3, 16, 1, 3e-3, 3e-3, 40, 40, 5, 10, 300, 64, 1000}};
   return s[p];
 }
 
@@ -83,6 +98,7 @@ TrainingProfile make_profile(const std::string& profile, const std::string& skil
   p.skill_overrides = nodes_overrides(skill, s.state_nodes, s.action_nodes);
   TtpiConfig& t = p.ttpi;
   t.iterations = s.iterations;
+  t.value_backups = s.backups;
   t.value_cross.eps = s.eps_v;
   t.value_cross.rmax = s.rmax_v;
   t.value_cross.max_sweeps = s.sweeps;

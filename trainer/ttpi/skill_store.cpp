@@ -54,6 +54,11 @@ TrainingProfile resolve_profile(const std::string& skill, const TrainRequest& r)
       throw std::invalid_argument("--backups = " + std::to_string(*r.backups) + " is out of range; allowed [1, 1000]");
     p.ttpi.value_backups = *r.backups;
   }
+  if (r.top_k) {
+    if (*r.top_k < 1 || *r.top_k > 1000000)
+      throw std::invalid_argument("--top-k = " + std::to_string(*r.top_k) + " is out of range; allowed [1, 1000000]");
+    p.ttpi.policy.top_k = *r.top_k;
+  }
   if (r.seed) p.ttpi.seed = *r.seed;
   if (r.eps) {
     if (!(*r.eps > 0.0) || !std::isfinite(*r.eps))

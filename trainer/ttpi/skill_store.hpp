@@ -36,6 +36,8 @@ struct TrainRequest {
   std::optional<int> nodes;
   /// Bellman backups of V per iteration; [1, 1000].
   std::optional<int> backups;
+  /// Beam width of the policy's top-k search; [1, 1000000].
+  std::optional<int> top_k;
 };
 
 /// The profile for `skill` with the request's overrides applied. Throws std::invalid_argument naming

@@ -36,7 +36,7 @@ struct TtpiConfig {
   int validation_starts = 64;
   /// Validation starts are drawn uniformly from the centred fraction of every continuous state axis
   /// (categorical axes: any value); (0, 1].
-  double validation_fraction = 0.5;
+  double validation_fraction = 1.0;
   /// Horizon and block of the validation rollouts.
   policy::RolloutConfig validation_rollout{};
   /// Return the model of the iteration with the best validation success (ties: the later one) instead
