@@ -375,6 +375,7 @@ void SkeletonObjective::prepare(ObjectiveWorkspace& ws, int rows) const {
     if (same) return;
   }
   ws.states.resize(segments_.size());
+  ws.folded.assign(segments_.size(), FoldedTt());
   for (std::size_t s = 0; s < segments_.size(); ++s) ws.states[s].setZero(rows, segments_[s].dims);
   ws.violation.setZero(rows);
   ws.error.setZero(rows);
@@ -409,40 +410,21 @@ void SkeletonObjective::evaluate(const tt::PointBatch& z, ObjectiveWorkspace& ws
   }
   J = -config_.lambda * ws.error;
   if (euclid) J -= ws.distance;
-  // One TT batch per skill: the varying segments of a skill (a pick's approach and carry, two pulls)
-  // are stacked; a segment whose skill state does not depend on the decision variables (releasing the
-  // hook, a variable-free step) is evaluated at one point.
-  std::vector<char> done(segments_.size(), 0);
-  std::vector<int> group;
-  for (std::size_t s0 = 0; s0 < segments_.size(); ++s0) {
-    if (done[s0]) continue;
-    group.clear();
-    for (std::size_t s = s0; s < segments_.size(); ++s) {
-      if (done[s] || segments_[s].value != segments_[s0].value) continue;
-      done[s] = 1;
-      const tt::PointBatch& S = ws.states[s];
-      bool constant = n > 1;
-      for (Eigen::Index p = 1; p < n && constant; ++p) constant = S.row(p) == S.row(0);
-      if (constant) {
-        const auto& tt = *segments_[s].value;
-        if (!euclid) J.array() += tt.tt.eval(tt.grid, S.topRows(1))(0);
-        ws.violation.array() += box_violation(static_cast<int>(s), S, 0);
-        continue;
-      }
-      for (Eigen::Index p = 0; p < n; ++p) ws.violation(p) += box_violation(static_cast<int>(s), S, p);
-      group.push_back(static_cast<int>(s));
-    }
-    if (group.empty() || euclid) continue;
-    const auto& tt = *segments_[group[0]].value;
-    if (group.size() == 1) {
-      J += tt.tt.eval(tt.grid, ws.states[group[0]]);
+  // One TT batch per varying segment, its constant columns contracted once (FoldedTt); a segment
+  // whose skill state does not depend on the decision variables (releasing the hook, a variable-free
+  // step) is evaluated at one point.
+  for (std::size_t s = 0; s < segments_.size(); ++s) {
+    const tt::PointBatch& S = ws.states[s];
+    bool constant = n > 1;
+    for (Eigen::Index p = 1; p < n && constant; ++p) constant = S.row(p) == S.row(0);
+    const auto& tt = *segments_[s].value;
+    if (constant) {
+      if (!euclid) J.array() += tt.tt.eval(tt.grid, S.topRows(1))(0);
+      ws.violation.array() += box_violation(static_cast<int>(s), S, 0);
       continue;
     }
-    const Eigen::Index rows = n * static_cast<Eigen::Index>(group.size());
-    if (ws.stacked.rows() != rows || ws.stacked.cols() != segments_[group[0]].dims) ws.stacked.resize(rows, segments_[group[0]].dims);
-    for (std::size_t g = 0; g < group.size(); ++g) ws.stacked.middleRows(static_cast<Eigen::Index>(g) * n, n) = ws.states[group[g]];
-    const Eigen::VectorXd v = tt.tt.eval(tt.grid, ws.stacked);
-    for (std::size_t g = 0; g < group.size(); ++g) J += v.segment(static_cast<Eigen::Index>(g) * n, n);
+    for (Eigen::Index p = 0; p < n; ++p) ws.violation(p) += box_violation(static_cast<int>(s), S, p);
+    if (!euclid) ws.folded[s].add_eval(tt.tt, tt.grid, S, J);
   }
   J -= config_.violation_weight * ws.violation;
 }

@@ -14,6 +14,7 @@
 #include "common/store/model_store.hpp"
 #include "common/tt/grid.hpp"
 #include "planner/core/batch_objective.hpp"
+#include "planner/core/folded_tt.hpp"
 #include "planner/core/geometry.hpp"
 
 namespace lsp::planner {
@@ -63,8 +64,8 @@ struct ObjectiveWorkspace {
   Eigen::VectorXd violation;
   Eigen::VectorXd error;
   Eigen::VectorXd distance;
-  /// The states of all varying segments of one skill stacked, so that each skill is one TT batch.
-  tt::PointBatch stacked;
+  /// Per segment: its value TT with the population's constant columns contracted (kept across calls).
+  std::vector<FoldedTt> folded;
   int rows = 0;
 };
 

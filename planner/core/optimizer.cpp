@@ -61,94 +61,101 @@ void field(const nlohmann::json& o, const std::string& opt, const char* key, T& 
   dst = static_cast<T>(x);
 }
 
-// The shared CEM-MD loop, optionally starting from a given Gaussian (TTGO refinement).
-OptimizerResult run_cem(BatchObjective& f, const CemConfig& cfg, std::mt19937_64& rng, const Eigen::VectorXd* mu0,
-                        const Eigen::VectorXd* sigma0) {
-  const auto t0 = Clock::now();
+}  // namespace
+
+CemRun::CemRun(BatchObjective& f, const CemConfig& cfg, std::mt19937_64 rng, const Eigen::VectorXd* mu0, const Eigen::VectorXd* sigma0)
+    : f_(&f), cfg_(cfg), rng_(rng) {
   const auto& vars = f.variables();
   check_variables(vars);
-  const int nv = static_cast<int>(vars.size());
-  const int n = cfg.population;
-  const int ne = std::max(1, static_cast<int>(std::ceil(cfg.elite_fraction * n)));
+  nv_ = static_cast<int>(vars.size());
+  n_ = cfg.population;
+  ne_ = std::max(1, static_cast<int>(std::ceil(cfg.elite_fraction * n_)));
+  res_.z = Eigen::VectorXd::Zero(nv_);
+  z_.resize(n_, nv_);
+  J_.resize(n_);
+  order_.resize(n_);
+  mu_ = Eigen::VectorXd::Zero(nv_), sigma_ = Eigen::VectorXd::Zero(nv_);
+  prob_.resize(nv_);
+  for (int j = 0; j < nv_; ++j)
+    if (vars[j].categorical) prob_[j].assign(vars[j].values.size(), 1.0 / vars[j].values.size());
+  gaussian_ = mu0 != nullptr;
+  if (gaussian_) mu_ = *mu0, sigma_ = *sigma0;
+}
 
-  OptimizerResult res;
-  res.z = Eigen::VectorXd::Zero(nv);
-  tt::PointBatch z(n, std::max(nv, 1));
-  z.resize(n, nv);
-  Eigen::VectorXd J(n);
-  std::vector<int> order(n);
-  Eigen::VectorXd mu = Eigen::VectorXd::Zero(nv), sigma = Eigen::VectorXd::Zero(nv);
-  std::vector<std::vector<double>> prob(nv);
-  for (int j = 0; j < nv; ++j)
-    if (vars[j].categorical) prob[j].assign(vars[j].values.size(), 1.0 / vars[j].values.size());
+const OptimizerResult& CemRun::run(const Enough& enough) {
+  const auto t0 = Clock::now();
+  const auto& vars = f_->variables();
   std::normal_distribution<double> normal(0.0, 1.0);
   std::uniform_real_distribution<double> u01(0.0, 1.0);
-
-  bool gaussian = mu0 != nullptr;
-  if (gaussian) mu = *mu0, sigma = *sigma0;
-  int flat = 0;
-  for (int h = 0; h < cfg.max_iterations; ++h) {
-    for (int p = 0; p < n; ++p) {
-      if (!gaussian) {
-        sample_uniform(vars, z, p, rng);
+  bool paused = false;
+  while (!finished_ && !paused) {
+    for (int p = 0; p < n_; ++p) {
+      if (!gaussian_) {
+        sample_uniform(vars, z_, p, rng_);
         continue;
       }
-      for (int j = 0; j < nv; ++j) {
+      for (int j = 0; j < nv_; ++j) {
         const Variable& v = vars[j];
         if (v.categorical) {
-          double r = u01(rng), acc = 0.0;
+          double r = u01(rng_), acc = 0.0;
           std::size_t i = 0;
-          for (; i + 1 < prob[j].size(); ++i) {
-            acc += prob[j][i];
+          for (; i + 1 < prob_[j].size(); ++i) {
+            acc += prob_[j][i];
             if (r < acc) break;
           }
-          z(p, j) = v.values[i];
+          z_(p, j) = v.values[i];
         } else {
-          z(p, j) = std::clamp(mu(j) + sigma(j) * normal(rng), v.lo, v.hi);
+          z_(p, j) = std::clamp(mu_(j) + sigma_(j) * normal(rng_), v.lo, v.hi);
         }
       }
     }
     // A variable-free skeleton still has one objective value (rows are identical).
-    f.evaluate(z, J);
-    res.evaluations += n;
-    ++res.iterations;
-    std::iota(order.begin(), order.end(), 0);
+    f_->evaluate(z_, J_);
+    res_.evaluations += n_;
+    const int h = res_.iterations++;
+    std::iota(order_.begin(), order_.end(), 0);
     // Ties broken by index so that results do not depend on the sort implementation.
-    std::partial_sort(order.begin(), order.begin() + ne, order.end(), [&](int a, int b) { return J(a) > J(b) || (J(a) == J(b) && a < b); });
-    const double before = res.objective;
-    if (J(order[0]) > res.objective) {
-      res.objective = J(order[0]);
-      res.z = z.row(order[0]).transpose();
+    std::partial_sort(order_.begin(), order_.begin() + ne_, order_.end(),
+                      [&](int a, int b) { return J_(a) > J_(b) || (J_(a) == J_(b) && a < b); });
+    const double before = res_.objective;
+    if (J_(order_[0]) > res_.objective) {
+      res_.objective = J_(order_[0]);
+      res_.z = z_.row(order_[0]).transpose();
+      // The pause is decided here, but the generation's statistics are still updated below, so that a
+      // resumed run continues exactly as an uninterrupted one.
+      paused = enough && enough(res_.z);
     }
-    if (nv == 0) break;
+    if (nv_ == 0) {
+      finished_ = true;
+      break;
+    }
     // Elite statistics.
-    for (int j = 0; j < nv; ++j) {
+    for (int j = 0; j < nv_; ++j) {
       const Variable& v = vars[j];
       if (v.categorical) {
-        std::fill(prob[j].begin(), prob[j].end(), 0.0);
-        for (int e = 0; e < ne; ++e) prob[j][category_of(v, z(order[e], j))] += 1.0 / ne;
+        std::fill(prob_[j].begin(), prob_[j].end(), 0.0);
+        for (int e = 0; e < ne_; ++e) prob_[j][category_of(v, z_(order_[e], j))] += 1.0 / ne_;
       } else {
         double m = 0.0;
-        for (int e = 0; e < ne; ++e) m += z(order[e], j);
-        m /= ne;
+        for (int e = 0; e < ne_; ++e) m += z_(order_[e], j);
+        m /= ne_;
         double s2 = 0.0;
-        for (int e = 0; e < ne; ++e) s2 += (z(order[e], j) - m) * (z(order[e], j) - m);
-        mu(j) = m;
-        sigma(j) = std::max(std::sqrt(s2 / ne), cfg.min_std_fraction * (v.hi - v.lo));
+        for (int e = 0; e < ne_; ++e) s2 += (z_(order_[e], j) - m) * (z_(order_[e], j) - m);
+        mu_(j) = m;
+        sigma_(j) = std::max(std::sqrt(s2 / ne_), cfg_.min_std_fraction * (v.hi - v.lo));
       }
     }
-    gaussian = true;
-    if (h > 0 && res.objective - before < cfg.tolerance) {
-      if (++flat >= cfg.patience) break;
+    gaussian_ = true;
+    if (h > 0 && res_.objective - before < cfg_.tolerance) {
+      if (++flat_ >= cfg_.patience) finished_ = true;
     } else {
-      flat = 0;
+      flat_ = 0;
     }
+    if (res_.iterations >= cfg_.max_iterations) finished_ = true;
   }
-  res.seconds = since(t0);
-  return res;
+  res_.seconds += since(t0);
+  return res_;
 }
-
-}  // namespace
 
 CemMd::CemMd(CemConfig config) : config_(config) {
   if (config_.population < 2) throw std::invalid_argument("cem-md.population: must be >= 2, got " + std::to_string(config_.population));
@@ -158,10 +165,7 @@ CemMd::CemMd(CemConfig config) : config_(config) {
   if (config_.patience < 1) throw std::invalid_argument("cem-md.patience: must be >= 1");
 }
 
-OptimizerResult CemMd::optimize(BatchObjective& f, std::uint64_t seed) const {
-  std::mt19937_64 rng(seed);
-  return run_cem(f, config_, rng, nullptr, nullptr);
-}
+OptimizerResult CemMd::optimize(BatchObjective& f, std::uint64_t seed) const { return CemRun(f, config_, std::mt19937_64(seed)).run(); }
 
 RandomShooting::RandomShooting(ShootingConfig config) : config_(config) {
   if (config_.samples < 1 || config_.batch < 1) throw std::invalid_argument("shooting.samples and shooting.batch must be >= 1");
@@ -289,7 +293,7 @@ OptimizerResult Ttgo::optimize(BatchObjective& f, std::uint64_t seed) const {
     for (int j = 0; j < nv; ++j)
       if (fixed[j].categorical) fixed[j].values = {res.z(j)};
     FunctionObjective local(fixed, [&](const tt::PointBatch& z, Eigen::Ref<Eigen::VectorXd> J) { f.evaluate(z, J); });
-    const OptimizerResult r = run_cem(local, cfg, rng, &mu, &sigma);
+    const OptimizerResult r = CemRun(local, cfg, rng, &mu, &sigma).run();
     evals += r.evaluations;
     res.iterations = r.iterations;
     if (r.objective > res.objective) res.objective = r.objective, res.z = r.z;

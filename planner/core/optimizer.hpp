@@ -4,7 +4,9 @@
 // local refinement). All maximise a BatchObjective and take every random choice from a seed.
 
 #include <cstdint>
+#include <functional>
 #include <memory>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -69,6 +71,39 @@ class CemMd final : public Optimizer {
 
  private:
   CemConfig config_;
+};
+
+/// One CEM-MD run (Alg. 1) that can pause and resume: run() iterates until the run converges (the
+/// early stop of CemConfig) or reaches max_iterations, or until `enough` accepts a new best sample;
+/// calling run() again continues. Pausing does not change the run: resumed to the end, it gives
+/// exactly CemMd::optimize's result (same samples, same random stream). The planner uses the pause
+/// to report a skeleton as solved as soon as a good enough subgoal is found, and resumes it later.
+class CemRun {
+ public:
+  /// Called with the best decision vector whenever it improves; true pauses the run.
+  using Enough = std::function<bool(const Eigen::VectorXd& z)>;
+  /// f must outlive the run. mu0 / sigma0 (both or neither): start from this Gaussian instead of
+  /// the uniform generation 0 (categorical variables still start uniform).
+  CemRun(BatchObjective& f, const CemConfig& config, std::mt19937_64 rng, const Eigen::VectorXd* mu0 = nullptr,
+         const Eigen::VectorXd* sigma0 = nullptr);
+  /// Runs until paused or finished; returns the result so far (seconds accumulate over calls).
+  const OptimizerResult& run(const Enough& enough = {});
+  bool finished() const { return finished_; }
+  const OptimizerResult& result() const { return res_; }
+
+ private:
+  BatchObjective* f_;
+  CemConfig cfg_;
+  std::mt19937_64 rng_;
+  int nv_ = 0, n_ = 0, ne_ = 0;
+  OptimizerResult res_;
+  tt::PointBatch z_;
+  Eigen::VectorXd J_;
+  std::vector<int> order_;
+  Eigen::VectorXd mu_, sigma_;
+  std::vector<std::vector<double>> prob_;
+  bool gaussian_ = false, finished_ = false;
+  int flat_ = 0;
 };
 
 struct ShootingConfig {

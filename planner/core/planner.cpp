@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <deque>
 #include <map>
+#include <random>
 #include <set>
 #include <stdexcept>
 
@@ -44,6 +45,10 @@ struct CacheEntry {
   /// Rejected by the structural error bound, never optimised.
   bool screened = false;
   Solution solution;
+  /// A CEM-MD run paused when it first reached the target (PlannerConfig::first_solution_error),
+  /// with its objective; finish() resumes it to convergence.
+  std::unique_ptr<SkeletonObjective> objective;
+  std::unique_ptr<CemRun> run;
 };
 
 // Optimises skeletons once each; remembers the result.
@@ -52,7 +57,9 @@ class SkeletonCache {
   SkeletonCache(const PlanningDomain& d, const SkillLibrary& lib, const PlanQuery& q, const PlannerConfig& c, ObjectiveConfig oc)
       : domain_(d), library_(lib), query_(q), config_(c), objective_config_(oc),
         optimizer_(make_optimizer(q.optimizer, c.optimizer_options)),
-        threshold_(c.error_threshold > 0 ? c.error_threshold : d.geometry.success_error) {}
+        threshold_(c.error_threshold > 0 ? c.error_threshold : d.geometry.success_error) {
+    cem_ = dynamic_cast<const CemMd*>(optimizer_.get());
+  }
 
   const CacheEntry& get(const std::vector<int>& ops) {
     const auto it = cache_.find(ops);
@@ -63,28 +70,62 @@ class SkeletonCache {
       s.skeleton.push_back(domain_.task.operators[op].name);
       s.actions.push_back(domain_.task.operators[op].action_name);
     }
-    SkeletonObjective obj(domain_.geometry, library_, s.actions, query_.initial, query_.target, objective_config_);
+    auto obj = std::make_unique<SkeletonObjective>(domain_.geometry, library_, s.actions, query_.initial, query_.target, objective_config_);
     const std::uint64_t seed = skeleton_seed(query_.seed, ops);
-    if (config_.screen && obj.error_lower_bound(8, seed) >= threshold_) {
+    if (config_.screen && obj->error_lower_bound(8, seed) >= threshold_) {
       ++screened_;
       e.screened = true;
       return cache_.emplace(ops, std::move(e)).first->second;
     }
-    const OptimizerResult r = optimizer_->optimize(obj, seed);
+    OptimizerResult r;
     ++calls_;
-    optimizer_ms_ += 1e3 * r.seconds;
-    approximation_ms_ += 1e3 * r.approximation_seconds;
-    inference_ms_ += 1e3 * r.inference_seconds;
+    if (cem_ && config_.first_solution_error > 0) {
+      // Pause as soon as the best sample reaches the target tightly enough; finish() resumes.
+      const double first = std::min(config_.first_solution_error, threshold_);
+      auto run = std::make_unique<CemRun>(*obj, cem_->config(), std::mt19937_64(seed));
+      const SkeletonObjective& o = *obj;
+      r = run->run([&](const Eigen::VectorXd& z) { return reaches(o.details(z), first); });
+      if (!run->finished()) e.run = std::move(run), e.objective = std::move(obj);
+    } else {
+      r = optimizer_->optimize(*obj, seed);
+    }
+    add_times(r);
     s.z = r.z;
-    s.evaluation = obj.details(r.z);
-    e.reached = s.evaluation.final_error < threshold_ && s.evaluation.violation <= config_.violation_tolerance;
-    spdlog::debug("skeleton {}: error {:.4f}, violation {:.2e}, J {:.3f}, {} generations, {:.1f} ms", join(s.skeleton),
-                  s.evaluation.final_error, s.evaluation.violation, s.evaluation.objective, r.iterations, 1e3 * r.seconds);
+    s.evaluation = (e.objective ? *e.objective : *obj).details(r.z);
+    e.reached = reaches(s.evaluation, threshold_);
+    spdlog::debug("skeleton {}: error {:.4f}, violation {:.2e}, J {:.3f}, {} generations{}, {:.1f} ms", join(s.skeleton),
+                  s.evaluation.final_error, s.evaluation.violation, s.evaluation.objective, r.iterations, e.run ? " (paused)" : "",
+                  1e3 * r.seconds);
     return cache_.emplace(ops, std::move(e)).first->second;
+  }
+
+  /// The skeleton's solution with its optimisation finished: a paused run is resumed to convergence
+  /// (unless the search timed out), and its result replaces the first one when it still reaches the
+  /// target (it has the higher objective: the run keeps the best sample seen).
+  const Solution& finish(const std::vector<int>& ops, const Termination& term) {
+    CacheEntry& e = cache_.at(ops);
+    if (e.run && !term.timed_out()) {
+      const double before = e.run->result().seconds;
+      const OptimizerResult& r = e.run->run();
+      add_times(r, before);
+      Evaluation ev = e.objective->details(r.z);
+      spdlog::debug("skeleton {}: resumed to error {:.4f}, J {:.3f}, {} generations, {:.1f} ms", join(e.solution.skeleton), ev.final_error,
+                    ev.objective, r.iterations, 1e3 * r.seconds);
+      if (reaches(ev, threshold_)) e.solution.z = r.z, e.solution.evaluation = std::move(ev);
+    }
+    e.run.reset();
+    e.objective.reset();
+    return e.solution;
   }
 
   int calls() const { return calls_; }
   int screened() const { return screened_; }
+  bool reaches(const Evaluation& ev, double error) const { return ev.final_error < error && ev.violation <= config_.violation_tolerance; }
+  void add_times(const OptimizerResult& r, double seconds_before = 0.0) {
+    optimizer_ms_ += 1e3 * (r.seconds - seconds_before);
+    approximation_ms_ += 1e3 * r.approximation_seconds;
+    inference_ms_ += 1e3 * r.inference_seconds;
+  }
   void add_times(PlanStats& st) const {
     st.optimizer_ms = optimizer_ms_;
     st.approximation_ms = approximation_ms_;
@@ -104,6 +145,7 @@ class SkeletonCache {
   const PlannerConfig& config_;
   ObjectiveConfig objective_config_;
   std::unique_ptr<Optimizer> optimizer_;
+  const CemMd* cem_ = nullptr;
   double threshold_;
   std::map<std::vector<int>, CacheEntry> cache_;
   int calls_ = 0;
@@ -138,7 +180,7 @@ PlanResult plan_lsp(const PlanningDomain& d, const PlanQuery& q, const PlannerCo
   const SearchStatus st = mcts.run(term);
   res.stats.status = to_string(st);
   res.stats.iterations = mcts.iterations();
-  for (const auto& ops : mcts.solutions()) add_distinct(res.solutions, cache.get(ops).solution);
+  for (const auto& ops : mcts.solutions()) add_distinct(res.solutions, cache.finish(ops, term));
   return res;
 }
 
@@ -174,7 +216,7 @@ PlanResult plan_stap(const PlanningDomain& d, const PlanQuery& q, const PlannerC
           res.stats.first_solution_ms = ms_since(t0);
           res.stats.first_solution_cpu_ms = thread_cpu_ms() - cpu0;
         }
-        add_distinct(res.solutions, e.solution);
+        add_distinct(res.solutions, cache.finish(it.ops, term));
         if (++found >= term.solutions) {
           res.stats.status = "solved";
           break;

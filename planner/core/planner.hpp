@@ -81,6 +81,14 @@ struct PlannerConfig {
   double error_threshold = 0.0;
   /// Largest total switch-constraint / out-of-model violation of a solution, m or rad; >= 0.
   double violation_tolerance = 1e-3;
+  /// CEM-MD only: a skeleton's run pauses as soon as its best subgoals reach the target with a final
+  /// error below this (m / rad; capped at the reach threshold) within the violation tolerance, so the
+  /// search learns "solved" without waiting for convergence; after the search each solution's run is
+  /// resumed to convergence (CemRun: the same samples as an uninterrupted run), so the returned plans
+  /// are those of the paper's Alg. 1. Measured: converging takes 20–40 generations, reaching 0.01 a
+  /// fraction of them. 0.01 is half the tightest CEM-MD error of paper Table II (0.02, NPM), so even
+  /// a plan cut short by the deadline (no resume) meets it. <= 0: run each skeleton to convergence.
+  double first_solution_error = 0.01;
   /// Skip skeletons whose structural final-error bound (SkeletonObjective::error_lower_bound) is
   /// already above the threshold: they cannot reach the target, whatever the optimiser does.
   bool screen = true;

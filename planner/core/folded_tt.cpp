@@ -1,0 +1,133 @@
+#include "planner/core/folded_tt.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+
+namespace lsp::planner {
+namespace {
+
+using Eigen::Index;
+using Eigen::MatrixXd;
+
+// The interpolated slice of core k at coordinate v (the bracket rule of TensorTrain::eval).
+MatrixXd slice_at(const tt::TensorTrain& tt, const tt::Grid& grid, int k, double v) {
+  const tt::Bracket br = grid.axis(k).bracket(v);
+  if (br.w > 0.0) return (1.0 - br.w) * tt.slice(k, br.lo) + br.w * tt.slice(k, br.lo + 1);
+  return tt.slice(k, br.lo);
+}
+
+// out = v * S for a row vector v (r0) and a row-major slice S (r0 x r1).
+inline void times_slice(const double* v, const double* s, int r0, int r1, double* out) {
+  for (int b = 0; b < r1; ++b) out[b] = v[0] * s[b];
+  for (int a = 1; a < r0; ++a) {
+    const double va = v[a];
+    const double* row = s + static_cast<Index>(a) * r1;
+    for (int b = 0; b < r1; ++b) out[b] += va * row[b];
+  }
+}
+
+// out = v * ((1 - w) S_lo + w S_hi), without forming the mixed slice.
+inline void times_mixed_slice(const double* v, const double* lo, const double* hi, double w, int r0, int r1, double* out) {
+  const double wl = 1.0 - w;
+  for (int b = 0; b < r1; ++b) out[b] = wl * v[0] * lo[b] + w * v[0] * hi[b];
+  for (int a = 1; a < r0; ++a) {
+    const double vl = wl * v[a], vh = w * v[a];
+    const Index off = static_cast<Index>(a) * r1;
+    for (int b = 0; b < r1; ++b) out[b] += vl * lo[off + b] + vh * hi[off + b];
+  }
+}
+
+}  // namespace
+
+void FoldedTt::build(const tt::TensorTrain& tt, const tt::Grid& grid, const tt::PointBatch& x) {
+  const int d = tt.dims();
+  tt_ = &tt;
+  values_.assign(d, 0.0);
+  for (int k = 0; k < d; ++k)
+    if (constant_[k]) values_[k] = x(0, k);
+  cols_.clear(), r0_.clear(), r1_.clear(), slices_.clear();
+  // Walk the chain: constant cores before the first varying one multiply into `left`, those after a
+  // varying core into `right`, which is folded into that core's slices when the next one starts.
+  MatrixXd left = MatrixXd::Ones(1, 1), right;
+  int open = -1;  // the varying core whose right neighbours are being collected
+  auto close = [&]() {
+    const int k = open;
+    const int n = tt.size(k);
+    const bool first = cols_.empty();
+    const MatrixXd& L = first ? left : MatrixXd();
+    const int r0 = first ? 1 : tt.rank(k), r1 = static_cast<int>(right.cols());
+    std::vector<double> s(static_cast<std::size_t>(n) * r0 * r1);
+    for (int i = 0; i < n; ++i) {
+      const MatrixXd m = first ? MatrixXd(L * tt.slice(k, i) * right) : MatrixXd(tt.slice(k, i) * right);
+      for (int a = 0; a < r0; ++a)
+        for (int b = 0; b < r1; ++b) s[(static_cast<std::size_t>(i) * r0 + a) * r1 + b] = m(a, b);
+    }
+    cols_.push_back(k), r0_.push_back(r0), r1_.push_back(r1), slices_.push_back(std::move(s));
+  };
+  for (int k = 0; k < d; ++k) {
+    if (constant_[k]) {
+      const MatrixXd m = slice_at(tt, grid, k, values_[k]);
+      if (open < 0) left = left * m;
+      else right = right * m;
+      continue;
+    }
+    if (open >= 0) close();
+    open = k;
+    right = MatrixXd::Identity(tt.rank(k + 1), tt.rank(k + 1));
+  }
+  if (open >= 0) close();
+  scalar_ = open < 0 ? left(0, 0) : 0.0;
+  rmax_ = 1;
+  for (std::size_t j = 0; j < cols_.size(); ++j) rmax_ = std::max({rmax_, r0_[j], r1_[j]});
+}
+
+void FoldedTt::add_eval(const tt::TensorTrain& tt, const tt::Grid& grid, const tt::PointBatch& x, Eigen::Ref<Eigen::VectorXd> out) {
+  const int d = tt.dims();
+  const Index n = x.rows();
+  if (x.cols() != d || grid.dims() != d || out.size() != n)
+    throw std::invalid_argument("FoldedTt: batch has " + std::to_string(x.cols()) + " columns and " + std::to_string(n) +
+                                " rows; the TT has " + std::to_string(d) + " dimensions, the output " + std::to_string(out.size()) + " entries");
+  if (n == 0) return;
+  std::vector<char> constant(d, 1);
+  for (int k = 0; k < d; ++k) {
+    const double v = x(0, k);
+    for (Index p = 1; p < n; ++p)
+      if (x(p, k) != v) {
+        constant[k] = 0;
+        break;
+      }
+  }
+  bool same = tt_ == &tt && constant == constant_;
+  for (int k = 0; k < d && same; ++k) same = !constant[k] || values_[k] == x(0, k);
+  if (!same) {
+    constant_ = constant;
+    build(tt, grid, x);
+  }
+  if (cols_.empty()) {
+    out.array() += scalar_;
+    return;
+  }
+  const int m = static_cast<int>(cols_.size());
+#pragma omp parallel if (n >= 2048)
+  {
+    std::vector<double> a(rmax_), b(rmax_);
+#pragma omp for schedule(static)
+    for (Index p = 0; p < n; ++p) {
+      a[0] = 1.0;
+      for (int j = 0; j < m; ++j) {
+        const int r0 = r0_[j], r1 = r1_[j];
+        const tt::Bracket br = grid.axis(cols_[j]).bracket(x(p, cols_[j]));
+        const double* lo = slices_[j].data() + static_cast<Index>(br.lo) * r0 * r1;
+        if (br.w > 0.0)
+          times_mixed_slice(a.data(), lo, lo + static_cast<Index>(r0) * r1, br.w, r0, r1, b.data());
+        else
+          times_slice(a.data(), lo, r0, r1, b.data());
+        std::swap(a, b);
+      }
+      out(p) += a[0];
+    }
+  }
+}
+
+}  // namespace lsp::planner
