@@ -15,8 +15,8 @@ namespace lsp::trainer::detail {
 
 /// Network input of a state: continuous axes scaled to [-1, 1] over their box, categorical axes
 /// one-hot (a face index is a label, not a magnitude). Wrapped angles stay linear too: (cos, sin)
-/// features gave lower returns at the quick budget (SAC pick, same steps and horizon: -38 against
-/// -16), and the Table I starts (centred half of the box) never come near the +-pi seam.
+/// features did not improve a quick-budget trial on pull and pick, and the Table I starts (centred
+/// half of the box) never come near the +-pi seam.
 class StateEncoder {
  public:
   StateEncoder() = default;
@@ -79,11 +79,6 @@ class TorchThreads {
  private:
   int saved_;
 };
-
-/// Training episode length of PPO's quick profile, steps: the skill's quick evaluation horizon (pivot
-/// 200, pull/pick/place 300, push 800; 250 for an empty name). 200-step episodes instead of 300 gave
-/// the same success but 3x worse evaluation returns on pull and pick (pull -20 against -5.6, one seed).
-int quick_horizon(const std::string& skill);
 
 /// Throws std::invalid_argument unless skill is empty or one of skills::skill_names() (what: the caller).
 void check_profile_skill(const std::string& what, const std::string& skill);

@@ -33,7 +33,7 @@ int main(int argc, char** argv) {
   app.add_option("--env-steps", env_steps, "Training budget, environment transitions (default: the profile's)");
   app.add_option("--envs", envs, "Episodes simulated in parallel (default: the profile's)");
   app.add_option("--horizon", horizon,
-                 "Training episode length, steps (default: the profile's: quick SAC 200, quick PPO the skill's evaluation horizon, paper 1e4)");
+                 "Training episode length, steps (default: the profile's: quick 200, paper 1e4)");
   app.add_option("--threads", threads, "libtorch intra-op threads, [1, 256] (default 1)");
   app.add_option("--seed", seed, "Seed of the training run (default 1); evaluation uses the profile's seed");
   app.add_option("--starts", starts, "Evaluation starts for the success rate (default: the profile's, 1000 for paper)");

@@ -20,13 +20,13 @@ PpoConfig ppo_profile(const std::string& profile, const std::string& skill) {
   detail::check_profile_skill("ppo_profile", skill);
   PpoConfig c;
   if (profile == "quick") {
-    // 16 parallel episodes as long as the skill's quick evaluation rollouts, 2048 transitions per
-    // iteration. Measured on 2 shared cores:
-    // 1e5 steps (~20-25 s) solve pivot, pull, pick and place; push is not solved at 2e5 or 4e5 either
-    // (success <= 0.015 with a fixed face), so every skill gets the same budget.
+    // 16 parallel episodes of 200 steps, 2048 transitions per iteration. Measured on 2 shared cores:
+    // 1e5 steps (~20-40 s) solve pivot, pull, pick and place; push is not solved at 2e5 or 4e5 either
+    // (success <= 0.015 with a fixed face), so every skill gets the same budget. Episodes as long as
+    // the evaluation rollouts (300 steps) made no difference on pull (same binary: return -20.1 vs -20.0).
     c.env_steps = 100000;
     c.envs = 16;
-    c.horizon = detail::quick_horizon(skill);
+    c.horizon = 200;
     c.rollout_steps = 128;
     return c;
   }

@@ -99,13 +99,6 @@ torch::Tensor PpoActorImpl::log_prob(const torch::Tensor& mu, const torch::Tenso
   return (-0.5 * ((a - mu) * torch::exp(-log_std)).pow(2) - log_std - kLogSqrt2Pi).sum(1);
 }
 
-int quick_horizon(const std::string& skill) {
-  if (skill == "pivot") return 200;
-  if (skill == "pull" || skill == "pick" || skill == "place") return 300;
-  if (skill == "push") return 800;
-  return 250;
-}
-
 void check_profile_skill(const std::string& what, const std::string& skill) {
   if (skill.empty()) return;
   std::string allowed;

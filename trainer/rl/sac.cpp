@@ -82,9 +82,8 @@ SacConfig sac_profile(const std::string& profile, const std::string& skill) {
   if (profile == "quick") {
     // 16 parallel episodes of 200 steps, a gradient step every 4 transitions. Measured on 2 shared
     // cores (one seed): 20k steps (~35 s) solve pivot and pull; the 6-D pick/place need 40k (~100 s;
-    // 20k: success 0). With 300-step episodes pick failed at 40k too (success 0, return -41 against
-    // -16), although pull's return was better (-6 against -21). Push is not solved at 40k either
-    // (success 0 with a fixed face), so it keeps the generic budget.
+    // 20k: success 0). Push is not solved at 40k either (success 0 with a fixed face), so it keeps
+    // the generic budget.
     c.env_steps = (skill == "pick" || skill == "place") ? 40000 : 20000;
     c.envs = 16;
     c.horizon = 200;
