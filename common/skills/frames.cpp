@@ -43,9 +43,15 @@ Eigen::Vector3d se2_from_frame(const Eigen::Vector3d& rel, const Eigen::Vector3d
 }
 
 Eigen::Matrix3d rotation_rpy(double roll, double pitch, double yaw) {
-  return (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
-          Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
-      .toRotationMatrix();
+  // Rz(yaw) Ry(pitch) Rx(roll) written out: three sin/cos pairs and no quaternion round trip (the
+  // planner calls this millions of times per plan); equal to the AngleAxis product up to round-off.
+  const double cr = std::cos(roll), sr = std::sin(roll), cp = std::cos(pitch), sp = std::sin(pitch);
+  const double cy = std::cos(yaw), sy = std::sin(yaw);
+  Eigen::Matrix3d R;
+  R << cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,  //
+      sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,   //
+      -sp, cp * sr, cp * cr;
+  return R;
 }
 
 Eigen::Vector3d rpy_of(const Eigen::Matrix3d& R) {

@@ -159,6 +159,9 @@ SkeletonObjective::SkeletonObjective(const DomainGeometry& geometry, const Skill
       }
       seg_lo_.push_back(lo);
       seg_hi_.push_back(hi);
+      seg_continuous_.emplace_back();
+      for (int a = 0; a < sd; ++a)
+        if (!value->grid.axis(a).is_categorical()) seg_continuous_.back().push_back(a);
     }
     steps_.push_back(std::move(st));
   }
@@ -175,11 +178,7 @@ double SkeletonObjective::final_error(const double* x) const {
 
 double SkeletonObjective::box_violation(int seg, const tt::PointBatch& s, Eigen::Index p) const {
   double v = 0.0;
-  const auto& g = segments_[seg].value->grid;
-  for (int a = 0; a < segments_[seg].dims; ++a) {
-    if (g.axis(a).is_categorical()) continue;
-    v += hinge(seg_lo_[seg](a) - s(p, a)) + hinge(s(p, a) - seg_hi_[seg](a));
-  }
+  for (int a : seg_continuous_[seg]) v += hinge(seg_lo_[seg](a) - s(p, a)) + hinge(s(p, a) - seg_hi_[seg](a));
   return v;
 }
 

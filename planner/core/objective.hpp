@@ -138,6 +138,8 @@ class SkeletonObjective final : public BatchObjective {
   std::vector<Segment> segments_;
   // Per segment: the push contact columns (gap, p_y) are clamped into the box, not penalised.
   std::vector<Eigen::VectorXd> seg_lo_, seg_hi_;
+  // Per segment: the continuous axes (the ones the box violation checks).
+  std::vector<std::vector<int>> seg_continuous_;
 };
 
 /// Wrapped difference a - b in (-pi, pi].
