@@ -23,6 +23,9 @@ namespace {
 //  - push: V and A ranks grow by ~5-10 per iteration and the iteration degrades once they reach rmax
 //    (validation success peaks at 0.3-0.6 around iteration 8-11, then falls); keep_best returns the
 //    peak. Reaching the paper's 1.0 needs more rank than fits the time budget here.
+//  - Warm starts pay: the cross of each iteration continues from the previous pivots, so ranks keep
+//    growing across iterations; cold crosses (initial rank 1, a few sweeps) stall at rank ~7 (quick
+//    profile: pick 0.09 vs 1.0 validation success; pull A error 0.06-0.1 vs 5e-4; pivot 0.2 vs 0.015).
 struct Setting {
   int state_nodes;        // every continuous state axis, unless the skill overrides below say otherwise
   int action_nodes;       // every continuous action axis
@@ -61,7 +64,7 @@ Setting setting(const std::string& profile, const std::string& skill) {
   // pick, place: 6-D poses, 6-D velocities.
   const Setting s[3] = {{21, 3, 2, 1, 3e-3, 3e-3, 16, 16, 4, 4, 300, 32, 64},
                         {21, 3, 10, 1, 3e-3, 3e-3, 30, 30, 4, 10, 300, 64, 200},
-                        {21, 3, 16, 1, 3e-3, 3e-3, 40, 40, 5, 10, 300, 64, 1000}};
+                        {21, 3, 12, 1, 3e-3, 3e-3, 30, 30, 4, 10, 300, 64, 1000}};
   return s[p];
 }
 
