@@ -1,10 +1,109 @@
 #!/usr/bin/env bash
-# The README's main command: installs dependencies, builds, and runs the main job on the embedded
-# default. Today: the TT engine benchmark (lsp-bench tt). It grows into the full demo (train the quick
-# skill library, start the daemon, plan the three paper domains) as those parts land.
+# The README's main command: installs the dependencies, builds, trains the quick skill library into
+# models/store/ (skipped when all five models are there and load), starts lsp-plannerd on a socket
+# under the build folder, plans one paper scenario per domain (NPM, PPM, PM), prints the plans,
+# writes their drawings (SVG), verifies every solution by policy rollouts, and stops the daemon.
+# Exits non-zero if any step fails. Env: LSP_BUILD_DIR (default build), LSP_STORE (default models/store).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/install-deps.sh
-bash scripts/build.sh
+start_s=$SECONDS
 build=${LSP_BUILD_DIR:-build}
-"$build/trainer/bench/lsp-bench" tt --threads 1
+store=${LSP_STORE:-models/store}
+demo_dir="$build/demo"
+step() { printf '\n== %s\n' "$*"; }
+
+step "dependencies"
+bash scripts/install-deps.sh
+step "build ($build)"
+bash scripts/build.sh
+plannerd="$build/planner/daemon/lsp-plannerd"
+plan="$build/planner/daemon/lsp-plan"
+train="$build/trainer/lsp_train/lsp-train"
+for b in "$plannerd" "$plan" "$train"; do
+  [[ -x "$b" ]] || { echo "demo: $b was not built (see $build.configure.log)"; exit 1; }
+done
+
+step "skill library ($store)"
+skills=(push pivot pull pick place)
+trained=1
+for s in "${skills[@]}"; do
+  if [[ ! -f "$store/$s.h5" ]] || ! "$train" info "$s" --store "$store" > /dev/null 2>&1; then trained=0; fi
+done
+if ((trained)); then
+  echo "all ${#skills[@]} models present and loadable; not training (delete $store/*.h5 to retrain)"
+else
+  mkdir -p "$store"
+  "$train" train all --store "$store" --profile quick
+fi
+"$train" list --store "$store"
+
+step "daemon"
+mkdir -p "$demo_dir"
+socket="$(cd "$demo_dir" && pwd)/lsp-plannerd.sock"
+log="$demo_dir/lsp-plannerd.log"
+daemon_pid=""
+stop_daemon() {
+  [[ -n "$daemon_pid" ]] || return 0
+  if kill -0 "$daemon_pid" 2> /dev/null; then
+    kill -TERM "$daemon_pid" 2> /dev/null || true
+    for _ in $(seq 50); do kill -0 "$daemon_pid" 2> /dev/null || break; sleep 0.1; done
+    kill -0 "$daemon_pid" 2> /dev/null && kill -KILL "$daemon_pid" 2> /dev/null
+  fi
+  wait "$daemon_pid" 2> /dev/null || true
+  daemon_pid=""
+}
+trap stop_daemon EXIT
+trap 'exit 130' INT TERM
+"$plannerd" --store "$store" --domains models/domains --socket "$socket" > "$log" 2>&1 &
+daemon_pid=$!
+if ! "$plan" --socket "$socket" --wait-ms 30000 status; then
+  echo "demo: lsp-plannerd did not answer; its log ($log):"
+  cat "$log"
+  exit 1
+fi
+
+# One scenario per domain, after the paper's Fig. 2. Poses are x,y,z,roll,pitch,yaw in m and rad.
+#  npm: the 0.12 x 0.12 x 0.08 box starts flat at (0.5, 0) and must end standing on its side
+#       (roll pi/2, 0.06 m high) at (0.55, 0.15): no planar motion turns it over, so the plans push or
+#       pull it flush against the wall, pivot it there, and pull it back out (Fig. 2a).
+#  ppm: the 0.12 m cube can only be grasped from the side and must end in the hand, lifted to 0.25 m
+#       at (0.45, -0.1): push or pull it until it overhangs the table edge, then grasp it from the
+#       side (Fig. 2b; flat targets go this way, flipped ones through the wall).
+#  pm:  the block lies at (0.9, 0.1), beyond the 0.7 m reach, and must end in the hand at
+#       (0.45, 0.1, 0.2): pick the hook, place it behind the block, pull, put the hook down, pick
+#       the block (Fig. 2c).
+declare -A target=(
+  [npm]="0.55,0.15,0.06,pi/2,0,0"
+  [ppm]="0.45,-0.1,0.25,0,0,0"
+  [pm]="0.45,0.1,0.2,0,0,0"
+)
+svgs=()
+verified=0
+solutions=0
+for d in npm ppm pm; do
+  step "plan: $d to ${target[$d]} (m, rad)"
+  args=(--socket "$socket" --timeout-ms 120000 --domain "$d" --target "${target[$d]}" --solutions 2 --seed 1)
+  # --verify: the daemon also rolls the skill policies out along every solution ("verified" column).
+  "$plan" plan "${args[@]}" --verify --svg "$demo_dir/$d.svg" | tee "$demo_dir/$d.plan.txt"
+  svgs+=("$demo_dir/$d.svg")
+  n=$(grep -c '^solution ' "$demo_dir/$d.plan.txt" || true)
+  ((n > 0)) || { echo "demo: no plan for $d"; exit 1; }
+  for k in $(seq "$n"); do
+    step "verify: $d solution $k, step by step"
+    # Exit 5: the rollouts did not reach the target. That is a result to show (the quick library's
+    # push policy is the weakest), not a failure of the demo; any other non-zero exit is.
+    rc=0
+    "$plan" verify "${args[@]}" --solution "$k" || rc=$?
+    solutions=$((solutions + 1))
+    if ((rc == 0)); then verified=$((verified + 1)); elif ((rc != 5)); then exit "$rc"; fi
+  done
+done
+
+step "status"
+"$plan" --socket "$socket" status
+stop_daemon
+echo
+echo "drawings:"
+printf '  %s\n' "${svgs[@]}"
+echo "verified by policy rollouts: $verified of $solutions solutions"
+echo "demo: done in $((SECONDS - start_s)) s"

@@ -15,13 +15,13 @@ target_include_directories(lsp_rpc PUBLIC ${PROJECT_SOURCE_DIR})
 find_package(Threads REQUIRED)
 target_link_libraries(lsp_rpc PUBLIC nlohmann_json::nlohmann_json spdlog::spdlog Threads::Threads)
 
-# Skills and domains come from lsp_store and lsp_pddl when those are built; without them the daemon
-# still serves, and refuses model or domain files it cannot validate.
 # lsp-plan's plan/verify presentation (flags -> request, human text, SVG); no planner code.
 add_library(lsp_plan_client plan_args.cpp plan_format.cpp plan_svg.cpp)
 target_include_directories(lsp_plan_client PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(lsp_plan_client PUBLIC nlohmann_json::nlohmann_json)
 
+# Skills and domains come from lsp_store and lsp_pddl when those are built; without them the daemon
+# still serves, and refuses model or domain files it cannot validate.
 add_library(lsp_planner_service planner_state.cpp planner_methods.cpp plan_client.cpp)
 target_link_libraries(lsp_planner_service PUBLIC lsp_rpc lsp_plan_client)
 if(TARGET lsp_store)

@@ -184,9 +184,10 @@ int run_plan(const ClientOptions& options, const PlanCommand& command, std::ostr
   return guarded(err, [&] {
     const nlohmann::json request = checked_plan_request(command.args);
     const bool human = !options.json;
+    // Plan first: an unknown domain is then reported by `plan`, naming the field.
+    const nlohmann::json result = call_daemon(options, "plan", request);
     const nlohmann::json geometry =
         human || !command.svg_path.empty() ? domain_geometry(options, command.args.domain) : nlohmann::json();
-    const nlohmann::json result = call_daemon(options, "plan", request);
     try {
       if (human) print_plan(out, request, result, geometry);
       else out << result.dump() << "\n";

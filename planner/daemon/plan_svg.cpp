@@ -395,10 +395,10 @@ std::string plan_svg(const nlohmann::json& geometry, const nlohmann::json& initi
       head << "</text>";
       svg.raw(head.str());
       char stats[200];
-      std::snprintf(stats, sizeof stats, "objective %.4f   final error %.3g (m and rad)   verified %s",
+      std::snprintf(stats, sizeof stats, "objective %.4f  \xc2\xb7  final error %.3g (m and rad)  \xc2\xb7  verified %s",
                     s.value("objective", std::nan("")), s.value("final_error", std::nan("")),
                     s.contains("verified") && s["verified"].is_boolean() ? (s["verified"].get<bool>() ? "yes" : "no") : "not checked");
-      svg.text(kMargin, row_top + 34, stats, "fill=\"#444444\"");
+      svg.text(kMargin, row_top + 34, stats, "fill=\"#444444\" xml:space=\"preserve\"");
     }
 
     // ---- top view
@@ -485,13 +485,35 @@ std::string plan_svg(const nlohmann::json& geometry, const nlohmann::json& initi
       const auto goal_hull = silhouette(goal.object, scene.size, a, b);
       svg.raw(std::string("<polygon class=\"") + cls + "\" data-solution=\"" + sol + "\" data-step=\"target\" points=\"" +
               points(p, goal_hull) + "\" fill=\"none\" stroke=\"#000000\" stroke-width=\"1.5\" stroke-dasharray=\"5,3\"/>");
-      // Labels last so that no shape hides them; a label goes above-right of its shape's centre, and
-      // coinciding shapes share one ("2,3").
+      // Labels last so that no shape hides them; coinciding shapes share one label ("2,3"). A label
+      // goes above-right of its shape's centre, or to the first other corner where it overlaps no
+      // label placed before (shapes a few mm apart, like a box before and after a pivot).
+      std::vector<std::array<double, 4>> placed;  // x0, y0, x1, y1 in px; the centre dots first
       for (std::size_t i = 0; i < seq.size(); ++i) {
         if (labels[i].empty()) continue;
         const Vec2 c = p.clamp(centre(seq[i]));
-        svg.circle(p.x(c[0]), p.y(c[1]), 3, "fill=\"" + colours[i] + "\"");
-        svg.text(p.x(c[0]) + 5, p.y(c[1]) - 5, labels[i],
+        placed.push_back({p.x(c[0]) - 3, p.y(c[1]) - 3, p.x(c[0]) + 3, p.y(c[1]) + 3});
+      }
+      for (std::size_t i = 0; i < seq.size(); ++i) {
+        if (labels[i].empty()) continue;
+        const Vec2 c = p.clamp(centre(seq[i]));
+        const double cx = p.x(c[0]), cy = p.y(c[1]);
+        const double w = 7.5 * labels[i].size(), h = 12.0;
+        const std::array<Vec2, 4> offsets{Vec2{5, -5}, Vec2{5, 15}, Vec2{-5 - w, -5}, Vec2{-5 - w, 15}};
+        Vec2 at = offsets[0];
+        for (const auto& o : offsets) {
+          const std::array<double, 4> box{cx + o[0], cy + o[1] - h, cx + o[0] + w, cy + o[1]};
+          const bool free = std::none_of(placed.begin(), placed.end(), [&](const std::array<double, 4>& b) {
+            return box[0] < b[2] && b[0] < box[2] && box[1] < b[3] && b[1] < box[3];
+          });
+          if (free) {
+            at = o;
+            break;
+          }
+        }
+        placed.push_back({cx + at[0], cy + at[1] - h, cx + at[0] + w, cy + at[1]});
+        svg.circle(cx, cy, 3, "fill=\"" + colours[i] + "\"");
+        svg.text(cx + at[0], cy + at[1], labels[i],
                  "fill=\"" + colours[i] + "\" font-weight=\"bold\" stroke=\"#ffffff\" stroke-width=\"3\" paint-order=\"stroke\"");
       }
       const Vec2 g = p.clamp(centre(goal));
