@@ -108,7 +108,56 @@ void FoldedTt::add_eval(const tt::TensorTrain& tt, const tt::Grid& grid, const t
     out.array() += scalar_;
     return;
   }
-  const int m = static_cast<int>(cols_.size());
+  int m = static_cast<int>(cols_.size());
+  // A last varying column with few distinct values (a push's relative yaw when the goal yaw is one of
+  // four flush orientations) merges into the core before it, per value: its slices times the last
+  // core's interpolated vector, so each point then walks one core less. Worth it when building the
+  // merged slices (n_nodes x values of them) is cheaper than the points' work.
+  const int last = m - 1;
+  bool merged = false;
+  if (m >= 2) {
+    const int kb = cols_[last - 1];
+    const int nodes = tt.size(kb);
+    distinct_.clear();
+    which_.resize(n);
+    const int max_values = static_cast<int>(std::min<Index>(kMaxMergedValues, n / std::max(1, nodes)));
+    bool few = max_values >= 1;
+    for (Index p = 0; p < n && few; ++p) {
+      const double v = x(p, cols_[last]);
+      int q = 0;
+      while (q < static_cast<int>(distinct_.size()) && distinct_[q] != v) ++q;
+      if (q == static_cast<int>(distinct_.size())) {
+        if (q >= max_values) few = false;
+        else distinct_.push_back(v);
+      }
+      which_[p] = q;
+    }
+    if (few) {
+      merged = true;
+      const int r0 = r0_[last - 1], r1 = r1_[last - 1], nq = static_cast<int>(distinct_.size());
+      // u_q: the last core (r1 x 1) at value q, interpolated as in eval.
+      std::vector<double> u(static_cast<std::size_t>(nq) * r1);
+      const int rl = r0_[last];
+      for (int q = 0; q < nq; ++q) {
+        const tt::Bracket br = grid.axis(cols_[last]).bracket(distinct_[q]);
+        const double* lo = slices_[last].data() + static_cast<Index>(br.lo) * rl;
+        for (int c = 0; c < rl; ++c) u[static_cast<std::size_t>(q) * r1 + c] = br.w > 0.0 ? (1.0 - br.w) * lo[c] + br.w * lo[rl + c] : lo[c];
+      }
+      merged_.assign(static_cast<std::size_t>(nodes) * nq * r0, 0.0);
+      for (int i = 0; i < nodes; ++i)
+        for (int q = 0; q < nq; ++q) {
+          double* dst = merged_.data() + (static_cast<std::size_t>(i) * nq + q) * r0;
+          const double* sl = slices_[last - 1].data() + static_cast<Index>(i) * r0 * r1;
+          for (int a = 0; a < r0; ++a) {
+            double acc = 0.0;
+            for (int c = 0; c < r1; ++c) acc += sl[static_cast<Index>(a) * r1 + c] * u[static_cast<std::size_t>(q) * r1 + c];
+            dst[a] = acc;
+          }
+        }
+      m = last - 1;  // the plain cores; the merged one follows
+    }
+  }
+  const int nq = static_cast<int>(distinct_.size());
 #pragma omp parallel if (n >= 2048)
   {
     std::vector<double> a(rmax_), b(rmax_);
@@ -124,6 +173,20 @@ void FoldedTt::add_eval(const tt::TensorTrain& tt, const tt::Grid& grid, const t
         else
           times_slice(a.data(), lo, r0, r1, b.data());
         std::swap(a, b);
+      }
+      if (merged) {
+        const int r0 = r0_[m];
+        const tt::Bracket br = grid.axis(cols_[m]).bracket(x(p, cols_[m]));
+        const double* lo = merged_.data() + (static_cast<std::size_t>(br.lo) * nq + which_[p]) * r0;
+        const double* hi = lo + static_cast<std::size_t>(nq) * r0;
+        double v = 0.0;
+        if (br.w > 0.0) {
+          const double wl = 1.0 - br.w;
+          for (int c = 0; c < r0; ++c) v += a[c] * (wl * lo[c] + br.w * hi[c]);
+        } else {
+          for (int c = 0; c < r0; ++c) v += a[c] * lo[c];
+        }
+        a[0] = v;
       }
       out(p) += a[0];
     }

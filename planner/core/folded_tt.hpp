@@ -35,6 +35,12 @@ class FoldedTt {
   /// The value when every column is constant.
   double scalar_ = 0.0;
   int rmax_ = 1;
+  /// The few-valued last column: its distinct values, each row's index among them, and the merged
+  /// slices of the core before it ((node, value) -> r0 vector). Rebuilt per call (cheap by design).
+  static constexpr int kMaxMergedValues = 16;
+  std::vector<double> distinct_;
+  std::vector<int> which_;
+  std::vector<double> merged_;
 };
 
 }  // namespace lsp::planner
