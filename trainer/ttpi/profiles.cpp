@@ -45,8 +45,8 @@ Setting setting(const std::string& profile, const std::string& skill) {
   const int p = profile == "tiny" ? 0 : profile == "quick" ? 1 : 2;
   if (skill == "push") {
     const Setting s[3] = {{21, 3, 9, 1, 3e-3, 3e-3, 20, 20, 3, 4, 600, 32, 64},
-                          {21, 3, 11, 1, 3e-3, 3e-3, 50, 50, 4, 10, 800, 64, 200},
-                          {21, 3, 12, 1, 3e-3, 3e-3, 60, 60, 5, 30, 800, 64, 1000}};
+                          {21, 3, 14, 1, 3e-3, 3e-3, 50, 50, 4, 10, 800, 64, 200},
+                          {21, 3, 16, 1, 3e-3, 3e-3, 60, 60, 5, 10, 800, 64, 1000}};
     return s[p];
   }
   if (skill == "pivot") {
@@ -109,6 +109,10 @@ TrainingProfile make_profile(const std::string& profile, const std::string& skil
   t.advantage_cross.rmax = s.rmax_a;
   t.advantage_cross.max_sweeps = s.sweeps;
   t.policy.top_k = s.top_k;
+  // push: rounding V at 4e-4 (instead of 1e-4) slows the rank growth that ends in divergence, so the
+  // iteration peaks later and higher (quick: validation 0.47 at iteration 14 vs 0.27 at 10; 2e-3
+  // over-smooths V to rank 4 and the policy never succeeds).
+  if (skill == "push" && profile != "tiny") t.value_round = 4e-4;
   t.validation_starts = s.validation_starts;
   t.validation_rollout.steps = s.horizon;
   p.eval.starts = s.eval_starts;

@@ -1,6 +1,8 @@
 #include "trainer/ttpi/skill_store.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <memory>
 #include <stdexcept>
 
 #include <spdlog/spdlog.h>
