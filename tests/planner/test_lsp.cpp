@@ -142,3 +142,22 @@ TEST_CASE("a stop request or a passed deadline ends the search as a timeout", "[
   const PlanResult late = plan(d, lib, q);
   CHECK(late.stats.status == "timeout");
 }
+
+TEST_CASE("Pausing CEM at the first good-enough subgoals leaves the returned plans unchanged", "[lsp]") {
+  const auto lib = test::synthetic_library();
+  for (const std::string name : {"npm", "pm"}) {
+    const PlanningDomain d = load_planning_domain(test::domains_dir() + "/" + name);
+    std::mt19937_64 rng(3);
+    const PlanQuery q = query_for(d, test::random_target(d.geometry, rng, true), 5);
+    PlannerConfig paused, whole;
+    whole.first_solution_error = 0.0;
+    const PlanResult a = plan(d, lib, q, paused), b = plan(d, lib, q, whole);
+    REQUIRE(a.solutions.size() == b.solutions.size());
+    REQUIRE_FALSE(a.solutions.empty());
+    for (std::size_t i = 0; i < a.solutions.size(); ++i) {
+      CHECK(a.solutions[i].skeleton == b.solutions[i].skeleton);
+      CHECK(a.solutions[i].z == b.solutions[i].z);
+      CHECK(a.solutions[i].evaluation.objective == b.solutions[i].evaluation.objective);
+    }
+  }
+}

@@ -118,3 +118,20 @@ TEST_CASE("optimiser options are validated with the field named", "[optimizer]")
   REQUIRE_THROWS_WITH(make_optimizer("cem-md", {{"elite_fraction", 1.5}}), Catch::Contains("cem-md.elite_fraction"));
   REQUIRE_THROWS_WITH(make_optimizer("ttgo", {{"alpha", 1.0}}), Catch::Contains("ttgo.alpha"));
 }
+
+TEST_CASE("A CEM run paused and resumed gives exactly the uninterrupted run", "[optimizer]") {
+  auto f = mixed_quadratic();
+  const OptimizerResult whole = CemMd().optimize(f, 11);
+  CemRun run(f, CemConfig{}, std::mt19937_64(11));
+  int pauses = 0;
+  // Pause at every improvement for a while: each pause must leave the sampling state untouched.
+  while (!run.finished()) {
+    run.run([&](const Eigen::VectorXd&) { return ++pauses <= 5; });
+  }
+  CHECK(pauses > 5);  // the run improved after its last pause, so it really resumed
+  const OptimizerResult& r = run.result();
+  CHECK(r.iterations == whole.iterations);
+  CHECK(r.evaluations == whole.evaluations);
+  CHECK(r.objective == whole.objective);  // bit-identical: the same samples in the same order
+  CHECK(r.z == whole.z);
+}
