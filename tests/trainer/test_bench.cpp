@@ -214,7 +214,8 @@ TEST_CASE("lsp-bench skills, optimizers, planners and daemon run end to end on a
     REQUIRE(r.code == 0);
     CHECK(r.out.find("exit code after SIGTERM: 0 (clean)") != std::string::npos);
     const Table t = read_csv(dir.path() / "daemon.csv");
-    CHECK(t.columns == std::vector<std::string>{"clients", "requests", "failed", "unsolved", "elapsed_s", "throughput_per_s", "p50_ms", "p90_ms", "p99_ms"});
+    CHECK(t.columns == std::vector<std::string>{"clients", "requests", "failed", "unsolved", "elapsed_s", "throughput_per_s", "p50_ms", "p90_ms", "p99_ms",
+                                                "server_p50_ms"});
     REQUIRE(t.rows.size() == 2u);
     check_numbers(t, t.columns);
     CHECK(t.rows[0][1] == "2");

@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <iostream>
 #include <map>
+#include <mutex>
 #include <memory>
 #include <random>
 #include <string>
@@ -171,16 +172,25 @@ void run(const DaemonConfig& cfg) {
     return std::make_pair(std::string("plan"), params);
   };
   std::atomic<long> unsolved{0};
+  // The daemon's own planning time per request (stats.elapsed_ms), to tell planning from queueing.
+  std::mutex server_mutex;
+  std::vector<double> server_ms;
   const planner::ResultCheck check = [&](const std::string&, const nlohmann::json& result) {
     if (!result.is_object() || !result.contains("solutions") || !result["solutions"].is_array()) return false;
     if (result["solutions"].empty()) ++unsolved;
+    const nlohmann::json stats = result.value("stats", nlohmann::json::object());
+    if (stats.is_object() && stats.contains("elapsed_ms") && stats["elapsed_ms"].is_number()) {
+      std::lock_guard<std::mutex> lock(server_mutex);
+      server_ms.push_back(stats["elapsed_ms"].get<double>());
+    }
     return true;
   };
 
   bench::Table raw;
-  raw.columns = {"clients", "requests", "failed", "unsolved", "elapsed_s", "throughput_per_s", "p50_ms", "p90_ms", "p99_ms"};
+  raw.columns = {"clients", "requests", "failed", "unsolved", "elapsed_s", "throughput_per_s", "p50_ms", "p90_ms", "p99_ms", "server_p50_ms"};
   bench::Table t;
-  t.columns = {"clients", "requests", "failed", "no solution", "plans/s", "target plans/s", "p50 (ms)", "p99 (ms)", "target p99 (ms)"};
+  t.columns = {"clients", "requests", "failed", "no solution", "plans/s", "target plans/s", "p50 (ms)", "p99 (ms)", "target p99 (ms)",
+               "planning p50 (ms, daemon's elapsed_ms)"};
   std::vector<planner::LoadReport> reports;
   for (int c : cfg.clients) {
     planner::LoadConfig lc;
@@ -189,16 +199,17 @@ void run(const DaemonConfig& cfg) {
     lc.timeout_ms = cfg.timeout_ms;
     lc.seed = cfg.seed;
     unsolved = 0;
+    server_ms.clear();
     const planner::LoadReport r = planner::run_load(socket, lc, make, check);
     for (const auto& e : r.first_errors) spdlog::warn("{} clients: {}", c, e);
     spdlog::info("{} clients: {} requests, {} failed, {:.1f} plans/s, p50 {:.1f} ms, p99 {:.1f} ms", c, r.requests, r.failed,
                  r.throughput_per_s, r.p50_ms, r.p99_ms);
     raw.add_row({std::to_string(c), std::to_string(r.requests), std::to_string(r.failed), std::to_string(unsolved.load()), fixed(r.elapsed_s, 4),
-                 fixed(r.throughput_per_s, 3), fixed(r.p50_ms, 3), fixed(r.p90_ms, 3), fixed(r.p99_ms, 3)});
+                 fixed(r.throughput_per_s, 3), fixed(r.p50_ms, 3), fixed(r.p90_ms, 3), fixed(r.p99_ms, 3), fixed(bench::median(server_ms), 3)});
     const bool target_row = c == 16;
     t.add_row({std::to_string(c), std::to_string(r.requests), std::to_string(r.failed), std::to_string(unsolved.load()), fixed(r.throughput_per_s, 1),
                target_row ? "≥ " + fixed(kThroughputTarget, 0) : "—", fixed(r.p50_ms, 1), fixed(r.p99_ms, 1),
-               target_row ? "< " + fixed(kP99TargetMs, 0) : "—"});
+               target_row ? "< " + fixed(kP99TargetMs, 0) : "—", fixed(bench::median(server_ms), 1)});
     reports.push_back(r);
   }
   const int code = daemon.stop(30000);
@@ -248,7 +259,7 @@ void add_daemon_bench(CLI::App& app) {
   sub->add_option("--timeout-ms", cfg->timeout_ms, "limit on each reply wait, ms (a timeout is a failed request), [1, 3600000] (default: 30000)")
       ->check(CLI::Range(1, 3600000));
   sub->add_option("--seed", cfg->seed, "seed of the client generators (client c draws its targets with seed + c) (default: 1)");
-  sub->add_option("--csv", cfg->csv, "write the raw rows: clients, requests, failed, unsolved (plans with no solution), elapsed_s, throughput_per_s, p50_ms, p90_ms, p99_ms");
+  sub->add_option("--csv", cfg->csv, "write the raw rows: clients, requests, failed, unsolved (plans with no solution), elapsed_s, throughput_per_s, p50_ms, p90_ms, p99_ms (client round trip), server_p50_ms (median of the daemon's stats.elapsed_ms; NA if absent)");
   sub->add_option("--svg", cfg->svg, "write bar charts of throughput and latency per client count");
   sub->callback([cfg] { run(*cfg); });
 }
