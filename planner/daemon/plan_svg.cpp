@@ -346,7 +346,10 @@ std::string plan_svg(const nlohmann::json& geometry, const nlohmann::json& initi
   const double z_bottom = -0.05;
   const double side_height = (z_top - z_bottom) * scale;
   const double top_w = (top.u1 - top.u0) * scale, top_h = (top.v1 - top.v0) * scale;
-  const double width = kMargin * 2 + top_w + (side_width > 0 ? 30.0 + side_width : 0.0);
+  // Wide enough for the panels, and for the texts (estimated at the font's average advance: 9.5 px
+  // per character at 16 px bold, 7.2 px at 12 px) so that nothing is cut off.
+  double width = kMargin * 2 + top_w + (side_width > 0 ? 30.0 + side_width : 0.0);
+  const auto fit_text = [&](double x, std::size_t chars, double advance) { width = std::max(width, x + chars * advance + kMargin); };
   const double row_h = kRowHeader + kPanelTitle + std::max(top_h, side_height);
   const double header_h = 64.0;
   const std::size_t rows = std::max<std::size_t>(plans.size(), 1);
@@ -356,6 +359,7 @@ std::string plan_svg(const nlohmann::json& geometry, const nlohmann::json& initi
   svg.raw("<defs><pattern id=\"hatch\" width=\"6\" height=\"6\" patternUnits=\"userSpaceOnUse\" patternTransform=\"rotate(45)\">"
           "<line x1=\"0\" y1=\"0\" x2=\"0\" y2=\"6\" stroke=\"#9a8a70\" stroke-width=\"1.5\"/></pattern></defs>");
   svg.text(kMargin, 26, title, "font-size=\"16\" font-weight=\"bold\"");
+  fit_text(kMargin, title.size(), 9.5);
 
   // Legend: the skills drawn, start, target, path.
   std::vector<std::string> skills_used;
@@ -373,7 +377,9 @@ std::string plan_svg(const nlohmann::json& geometry, const nlohmann::json& initi
   for (const auto& s : skills_used)
     legend_box(s, "fill=\"" + skill_colour(s) + "\" fill-opacity=\"0.3\" stroke=\"" + skill_colour(s) + "\" stroke-width=\"1.5\"");
   legend_box("target", "fill=\"none\" stroke=\"#000000\" stroke-width=\"1.5\" stroke-dasharray=\"4,2\"");
-  svg.text(lx, ly, "numbers: step after which the object is there");
+  const std::string note = "numbers: step after which the object is there";
+  svg.text(lx, ly, note);
+  fit_text(lx, note.size(), 7.2);
 
   for (std::size_t row = 0; row < rows; ++row) {
     const double row_top = header_h + row * (row_h + kRowGap);
@@ -394,6 +400,9 @@ std::string plan_svg(const nlohmann::json& geometry, const nlohmann::json& initi
              << escape(steps[i].action) << " (" << escape(steps[i].skill) << ")</tspan>";
       head << "</text>";
       svg.raw(head.str());
+      std::size_t head_chars = 12;
+      for (const auto& st : steps) head_chars += 8 + st.action.size() + st.skill.size();
+      fit_text(kMargin, head_chars, 7.6);  // bold
       char stats[200];
       std::snprintf(stats, sizeof stats, "objective %.4f  \xc2\xb7  final error %.3g (m and rad)  \xc2\xb7  verified %s",
                     s.value("objective", std::nan("")), s.value("final_error", std::nan("")),
