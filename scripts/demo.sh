@@ -20,7 +20,7 @@ plannerd="$build/planner/daemon/lsp-plannerd"
 plan="$build/planner/daemon/lsp-plan"
 train="$build/trainer/lsp_train/lsp-train"
 for b in "$plannerd" "$plan" "$train"; do
-  [[ -x "$b" ]] || { echo "demo: $b was not built (see $build.configure.log)"; exit 1; }
+  [[ -x "$b" ]] || { echo "demo: $b was not built (see $build/configure.log)"; exit 1; }
 done
 
 step "skill library ($store)"
