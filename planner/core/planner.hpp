@@ -85,9 +85,11 @@ struct PlannerConfig {
   /// error below this (m / rad; capped at the reach threshold) within the violation tolerance, so the
   /// search learns "solved" without waiting for convergence; after the search each solution's run is
   /// resumed to convergence (CemRun: the same samples as an uninterrupted run), so the returned plans
-  /// are those of the paper's Alg. 1. Measured: converging takes 20–40 generations, reaching 0.01 a
-  /// fraction of them. 0.01 is half the tightest CEM-MD error of paper Table II (0.02, NPM), so even
-  /// a plan cut short by the deadline (no resume) meets it. <= 0: run each skeleton to convergence.
+  /// are those of the paper's Alg. 1. Departure from the paper: Alg. 2 gives the MCTS its reward
+  /// after a converged optimisation; here the reward comes at the pause (measured on the benchmark:
+  /// 6–9 generations instead of 20–40 to converge), which only changes when the search learns it.
+  /// 0.01 is half the tightest CEM-MD error of paper Table II (0.02, NPM), so even a plan cut short
+  /// by the deadline (no resume) meets it. <= 0: run each skeleton to convergence first.
   double first_solution_error = 0.01;
   /// Skip skeletons whose structural final-error bound (SkeletonObjective::error_lower_bound) is
   /// already above the threshold: they cannot reach the target, whatever the optimiser does.
