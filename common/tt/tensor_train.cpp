@@ -1,5 +1,7 @@
 #include "common/tt/tensor_train.hpp"
 
+#include "common/tt/slice_product.hpp"
+
 #include <omp.h>
 
 #include <algorithm>
@@ -42,27 +44,6 @@ MatrixXd times_left(const MatrixXd& left, int r0, int n, const MatrixXd& m) {
   MatrixXd out(m.rows() * n, r1);
   for (int i = 0; i < n; ++i) out.middleRows(i * m.rows(), m.rows()).noalias() = m * left.middleRows(static_cast<Index>(i) * r0, r0);
   return out;
-}
-
-// out = v * S for a row vector v (r0) and a row-major slice S (r0 x r1).
-inline void times_slice(const double* v, const double* s, int r0, int r1, double* out) {
-  for (int b = 0; b < r1; ++b) out[b] = v[0] * s[b];
-  for (int a = 1; a < r0; ++a) {
-    const double va = v[a];
-    const double* row = s + static_cast<Index>(a) * r1;
-    for (int b = 0; b < r1; ++b) out[b] += va * row[b];
-  }
-}
-
-// out = v * ((1 - w) S_lo + w S_hi), without forming the mixed slice.
-inline void times_mixed_slice(const double* v, const double* lo, const double* hi, double w, int r0, int r1, double* out) {
-  const double wl = 1.0 - w;
-  for (int b = 0; b < r1; ++b) out[b] = wl * v[0] * lo[b] + w * v[0] * hi[b];
-  for (int a = 1; a < r0; ++a) {
-    const double vl = wl * v[a], vh = w * v[a];
-    const Index off = static_cast<Index>(a) * r1;
-    for (int b = 0; b < r1; ++b) out[b] += vl * lo[off + b] + vh * hi[off + b];
-  }
 }
 
 // Points per OpenMP chunk: large enough to amortise scheduling, small enough to balance two cores.

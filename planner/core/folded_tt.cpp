@@ -1,5 +1,7 @@
 #include "planner/core/folded_tt.hpp"
 
+#include "common/tt/slice_product.hpp"
+
 #include <algorithm>
 #include <stdexcept>
 #include <string>
@@ -15,27 +17,6 @@ MatrixXd slice_at(const tt::TensorTrain& tt, const tt::Grid& grid, int k, double
   const tt::Bracket br = grid.axis(k).bracket(v);
   if (br.w > 0.0) return (1.0 - br.w) * tt.slice(k, br.lo) + br.w * tt.slice(k, br.lo + 1);
   return tt.slice(k, br.lo);
-}
-
-// out = v * S for a row vector v (r0) and a row-major slice S (r0 x r1).
-inline void times_slice(const double* v, const double* s, int r0, int r1, double* out) {
-  for (int b = 0; b < r1; ++b) out[b] = v[0] * s[b];
-  for (int a = 1; a < r0; ++a) {
-    const double va = v[a];
-    const double* row = s + static_cast<Index>(a) * r1;
-    for (int b = 0; b < r1; ++b) out[b] += va * row[b];
-  }
-}
-
-// out = v * ((1 - w) S_lo + w S_hi), without forming the mixed slice.
-inline void times_mixed_slice(const double* v, const double* lo, const double* hi, double w, int r0, int r1, double* out) {
-  const double wl = 1.0 - w;
-  for (int b = 0; b < r1; ++b) out[b] = wl * v[0] * lo[b] + w * v[0] * hi[b];
-  for (int a = 1; a < r0; ++a) {
-    const double vl = wl * v[a], vh = w * v[a];
-    const Index off = static_cast<Index>(a) * r1;
-    for (int b = 0; b < r1; ++b) out[b] += vl * lo[off + b] + vh * hi[off + b];
-  }
 }
 
 }  // namespace
@@ -169,9 +150,9 @@ void FoldedTt::add_eval(const tt::TensorTrain& tt, const tt::Grid& grid, const t
         const tt::Bracket br = grid.axis(cols_[j]).bracket(x(p, cols_[j]));
         const double* lo = slices_[j].data() + static_cast<Index>(br.lo) * r0 * r1;
         if (br.w > 0.0)
-          times_mixed_slice(a.data(), lo, lo + static_cast<Index>(r0) * r1, br.w, r0, r1, b.data());
+          tt::times_mixed_slice(a.data(), lo, lo + static_cast<Index>(r0) * r1, br.w, r0, r1, b.data());
         else
-          times_slice(a.data(), lo, r0, r1, b.data());
+          tt::times_slice(a.data(), lo, r0, r1, b.data());
         std::swap(a, b);
       }
       if (merged) {
