@@ -1,7 +1,6 @@
 #include "trainer/rl/rl_agent.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -185,27 +184,8 @@ policy::PolicyFunction RlAgent::policy_function() const {
 }
 
 EvalResult evaluate_agent(const skills::Skill& skill, const RlAgent& agent, const EvalConfig& c) {
-  validate(c);
-  const auto t0 = std::chrono::steady_clock::now();
-  // Same draws in the same order as trainer::evaluate, so every method sees the same starts and pairs.
-  std::mt19937_64 rng(c.seed);
-  const tt::PointBatch starts = sample_states(skill.state_grid(), c.starts, c.start_fraction, rng);
-  const tt::PointBatch pair_states = sample_states(skill.state_grid(), 2 * c.pairs, c.pair_fraction, rng);
-  const policy::PolicyFunction pi = agent.policy_function();
-  EvalResult out;
-  out.starts = c.starts;
-  out.pairs = c.pairs;
-  if (c.starts > 0) {
-    const policy::RolloutResult r = policy::rollout(skill, pi, starts, c.rollout);
-    out.success_rate = r.success_rate();
-    out.mean_return = r.discounted_return.mean();
-  }
-  if (c.pairs > 0) {
-    const policy::RolloutResult r = policy::rollout(skill, pi, pair_states, c.rollout);
-    out.value_prediction = value_prediction(agent.value(pair_states), r.discounted_return);
-  }
-  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return out;
+  // trainer::evaluate is the one protocol: every method sees the same starts and pairs.
+  return evaluate(skill, agent.policy_function(), [&](const tt::PointBatch& x) { return agent.value(x); }, c);
 }
 
 void validate(const RlRunConfig& c) {

@@ -55,7 +55,7 @@ double value_prediction(const Eigen::VectorXd& values, const Eigen::VectorXd& re
   return static_cast<double>(agree) / static_cast<double>(pairs);
 }
 
-EvalResult evaluate(const skills::Skill& skill, const policy::PolicyFunction& policy, const tt::TensorTrain& value, const EvalConfig& c) {
+EvalResult evaluate(const skills::Skill& skill, const policy::PolicyFunction& policy, const ValueFunction& value, const EvalConfig& c) {
   validate(c);
   const auto t0 = std::chrono::steady_clock::now();
   std::mt19937_64 rng(c.seed);
@@ -71,10 +71,15 @@ EvalResult evaluate(const skills::Skill& skill, const policy::PolicyFunction& po
   }
   if (c.pairs > 0) {
     const policy::RolloutResult r = policy::rollout(skill, policy, pair_states, c.rollout);
-    out.value_prediction = value_prediction(value.eval(skill.state_grid(), pair_states), r.discounted_return);
+    out.value_prediction = value_prediction(value(pair_states), r.discounted_return);
   }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
+}
+
+EvalResult evaluate(const skills::Skill& skill, const policy::PolicyFunction& policy, const tt::TensorTrain& value, const EvalConfig& c) {
+  const tt::Grid& grid = skill.state_grid();
+  return evaluate(skill, policy, [&](const tt::PointBatch& x) { return value.eval(grid, x); }, c);
 }
 
 }  // namespace lsp::trainer

@@ -4,6 +4,7 @@
 // sign(Rc(x1) - Rc(x2)), Rc the discounted return of the actual rollout (paper Eq. 14).
 
 #include <cstdint>
+#include <functional>
 #include <random>
 
 #include <Eigen/Core>
@@ -55,6 +56,13 @@ void validate(const EvalConfig& config);
 /// Value prediction of V (over the skill's state grid, any positive scale) against returns Rc of the
 /// same states: pairs (2p, 2p + 1) of rows. values.size() == returns.size(), even.
 double value_prediction(const Eigen::VectorXd& values, const Eigen::VectorXd& returns);
+
+/// A batched value function: V at each row of a state batch (N x state dims) -> N values.
+using ValueFunction = std::function<Eigen::VectorXd(const tt::PointBatch&)>;
+
+/// The evaluation protocol every method shares (TTPI, SAC, PPO): starts and pairs drawn in one order
+/// from config.seed, success and return by rollouts of the policy, value prediction of V on the pairs.
+EvalResult evaluate(const skills::Skill& skill, const policy::PolicyFunction& policy, const ValueFunction& value, const EvalConfig& config);
 
 /// Success rate and value prediction of (policy, V) on the skill. V is evaluated at the pair states by
 /// interpolation over skill.state_grid().
