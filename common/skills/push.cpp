@@ -98,12 +98,12 @@ PushSkill::PushSkill(const nlohmann::json& o) : Skill("push", 0.025, kTtpiPush +
 }
 
 ContactMode PushSkill::mode(const Eigen::Ref<const Eigen::RowVectorXd>& x, const Eigen::Ref<const Eigen::RowVectorXd>& u) const {
-  const int fc = face_index(x(kFace)), fn = face_index(u(kNextFace));
-  if (fn != fc || x(kGap) > contact_tol_) return ContactMode::separated;
+  const int f = face_index(u(kNextFace));  // the face the step pushes (see step)
+  if (x(kGap) > contact_tol_) return ContactMode::separated;
   const double vn = std::clamp(u(kVn), vbox_(0, 0), vbox_(0, 1));
   const double vt = std::clamp(u(kVt), vbox_(1, 0), vbox_(1, 1));
-  const double py = std::clamp(x(kPy), -half_width(fc), half_width(fc));
-  return pusher_slider_motion(c_, mu_p_, contact_p_x(fc), py, vn, vt).mode;
+  const double py = std::clamp(x(kPy), -half_width(f), half_width(f));
+  return pusher_slider_motion(c_, mu_p_, contact_p_x(f), py, vn, vt).mode;
 }
 
 void PushSkill::step(const tt::PointBatch& x, const tt::PointBatch& u, tt::PointBatch& x_next) const {
@@ -113,14 +113,11 @@ void PushSkill::step(const tt::PointBatch& x, const tt::PointBatch& u, tt::Point
   for (Eigen::Index p = 0; p < x.rows(); ++p) {
     // Read the whole row first: x_next may alias x.
     double px_ = x(p, kX), py_ = x(p, kY), th = x(p, kTheta), gap = x(p, kGap), sy = x(p, kPy);
-    const int fc = face_index(x(p, kFace));
-    const int fn = face_index(u(p, kNextFace));
+    // A face switch relocates the pusher (same gap and p_y) and pushes on the new face in the same step.
+    const int f = face_index(u(p, kNextFace));
     const double vn = std::clamp(u(p, kVn), vbox_(0, 0), vbox_(0, 1));
     const double vt = std::clamp(u(p, kVt), vbox_(1, 0), vbox_(1, 1));
-    int f = fc;
-    if (fn != fc) {
-      f = fn;  // relocate the pusher; the slider stays put this step
-    } else if (gap > contact_tol_) {
+    if (gap > contact_tol_) {
       gap -= vn * h;
       sy += vt * h;
     } else {

@@ -14,8 +14,11 @@
 // Faces: face f's frame is the slider frame rotated by f*pi/2, so f = 0 pushes the -x face towards +x,
 // 1 the -y face towards +y, 2 the +x face towards -x, 3 the +y face towards -y.
 // One step (explicit Euler, dt):
-//  - f_n != f_c: the pusher moves to face f_n (same gap and p_y, p_y clipped to that face); the slider
-//    does not move this step; the reward charges the face-switch term c_f.
+//  - f_n != f_c: the pusher moves to face f_n (same gap and p_y, p_y clipped to that face) and the step
+//    continues on that face as below; the reward charges the face-switch term c_f. As in the TTPI
+//    reference pushing model, where the next state's face is the action's. Why not a step of its own:
+//    measured (quick profile, exact greedy policy), a switch that costs a whole motionless step makes
+//    V depend on f_c far more (V rank 100 vs 70 at iteration 19) and validation success 0.78 vs 0.94.
 //  - gap > contact_tolerance (separated): the slider stays still, the pusher moves: gap -= v_n dt,
 //    p_y += v_t dt.
 //  - in contact: sticking / sliding up / sliding down by the motion cone (pusher_slider_motion), the

@@ -131,16 +131,18 @@ TEST_CASE("separation leaves the slider still while the pusher approaches", "[sk
   CHECK(xn(0, 5) == 2.0);
 }
 
-TEST_CASE("a face switch does not move the slider and costs c_f", "[skills][push]") {
+TEST_CASE("a face switch pushes on the new face in the same step and costs c_f", "[skills][push]") {
   const PushSkill s;
-  const PointBatch x = row({0.2, -0.3, 1.0, 0.0, 0.05, 0.0});
+  // In contact on face 0; the action switches to face 3. The step must be the one taken from face 3.
+  const PointBatch x = row({0.2, -0.3, 1.0, 0.0, 0.05, 0.0}), x_on3 = row({0.2, -0.3, 1.0, 0.0, 0.05, 3.0});
   PointBatch stay = row({0.06, 0.02, 0.0}), sw = row({0.06, 0.02, 3.0});
-  PointBatch xn;
+  PointBatch xn, xn3;
   s.step(x, sw, xn);
-  CHECK(xn(0, 0) == 0.2);
-  CHECK(xn(0, 1) == -0.3);
-  CHECK(xn(0, 2) == 1.0);
+  s.step(x_on3, sw, xn3);
+  for (int k = 0; k < 6; ++k) CHECK(xn(0, k) == xn3(0, k));
   CHECK(xn(0, 5) == 3.0);
+  // Face 3 pushes along -y of the slider frame, rotated by theta = 1: the slider moves (v_n > 0).
+  CHECK(std::hypot(xn(0, 0) - 0.2, xn(0, 1) + 0.3) > 0.5 * 0.06 * s.dt() * 0.1);
   Eigen::VectorXd r1(1), r2(1);
   s.reward(x, stay, r1);
   s.reward(x, sw, r2);
