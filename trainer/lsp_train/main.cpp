@@ -112,12 +112,14 @@ int run_train(const std::string& skill, const fs::path& store, const trainer::Tr
 }
 
 int run_eval(const std::string& skill, const fs::path& store, std::optional<int> starts, std::optional<int> pairs, std::optional<std::uint64_t> seed,
-             const std::string& format, int threads) {
+             std::optional<int> horizon, std::optional<double> fraction, const std::string& format, int threads) {
   check_skill(skill, false);
   set_threads(threads);
   if (format != "text" && format != "json") throw InputError("--format = '" + format + "' is not allowed; allowed: text, json");
   if (starts && (*starts < 0 || *starts > 10000000)) throw InputError("--starts = " + std::to_string(*starts) + " is out of range; allowed [0, 1e7]");
   if (pairs && (*pairs < 0 || *pairs > 10000000)) throw InputError("--pairs = " + std::to_string(*pairs) + " is out of range; allowed [0, 1e7]");
+  if (horizon && (*horizon < 1 || *horizon > 10000000)) throw InputError("--horizon = " + std::to_string(*horizon) + " is out of range; allowed [1, 1e7]");
+  if (fraction && !(*fraction > 0.0 && *fraction <= 1.0)) throw InputError("--start-fraction = " + std::to_string(*fraction) + " is out of range; allowed (0, 1]");
   check_store_dir(store);
   const policy::SkillModel m = policy::load_skill_model(store, skill);
   trainer::EvalConfig cfg;
@@ -127,6 +129,8 @@ int run_eval(const std::string& skill, const fs::path& store, std::optional<int>
   cfg.starts = starts.value_or(1000);
   cfg.pairs = pairs.value_or(1000);
   if (seed) cfg.seed = *seed;
+  if (horizon) cfg.rollout.steps = *horizon;
+  if (fraction) cfg.start_fraction = cfg.pair_fraction = *fraction;
   const trainer::EvalResult r = trainer::evaluate(*m.skill, m.policy_function(), m.value, cfg);
   const nlohmann::json metrics = m.metadata.value("metrics", nlohmann::json::object());
   const double train_seconds = metrics.value("train_seconds", 0.0);
@@ -199,7 +203,8 @@ int main(int argc, char** argv) {
   std::string skill, store = "models/store", profile = "quick", format = "text";
   int threads = 0;
   std::optional<int> iterations, rmax, nodes, backups, top_k, starts, pairs;
-  std::optional<double> eps;
+  std::optional<int> horizon;
+  std::optional<double> eps, fraction;
   std::optional<std::uint64_t> seed;
 
   auto* train = app.add_subcommand("train", "Train SKILL (push, pivot, pull, pick, place) or all of them; writes STORE/SKILL.h5 atomically. "
@@ -224,6 +229,9 @@ int main(int argc, char** argv) {
   eval->add_option("--starts", starts, "Random starts for the success rate; [0, 1e7] (default 1000)");
   eval->add_option("--pairs", pairs, "Random state pairs for the value prediction; [0, 1e7] (default 1000)");
   eval->add_option("--seed", seed, "Seed of the random starts and pairs (default: the one stored with the model, 7)");
+  eval->add_option("--horizon", horizon, "Rollout length in steps (of the skill's dt); [1, 1e7] (default: the one stored with the model)");
+  eval->add_option("--start-fraction", fraction,
+                   "Draw starts and pairs from the centred fraction of every continuous state axis; (0, 1] (default: the stored one, 1 = the whole domain)");
   eval->add_option("--format", format, "Output: text or json")->capture_default_str();
   eval->add_option("--threads", threads, "OpenMP threads; 0 = all cores; [0, 1024]")->capture_default_str();
 
@@ -255,7 +263,7 @@ int main(int argc, char** argv) {
       req.top_k = top_k;
       return run_train(skill, store, req, threads);
     }
-    if (*eval) return run_eval(skill, store, starts, pairs, seed, format, threads);
+    if (*eval) return run_eval(skill, store, starts, pairs, seed, horizon, fraction, format, threads);
     if (*info) return run_info(skill, store);
     if (*list) return run_list(store);
   } catch (const InputError& e) {

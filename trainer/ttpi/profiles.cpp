@@ -20,9 +20,17 @@ namespace {
 //  - V horizon: one backup per iteration gives a V over `iterations` steps. pull and pivot need ~3 per
 //    iteration for the value prediction on the whole domain (pull paper: 0.965 -> 0.993); pick and push
 //    diverged with more than one (ranks saturate), so they keep one.
-//  - push: V and A ranks grow by ~5-10 per iteration and the iteration degrades once they reach rmax
-//    (validation success peaks at 0.3-0.6 around iteration 8-11, then falls); keep_best returns the
-//    peak. Reaching the paper's 1.0 needs more rank than fits the time budget here.
+//  - push: the V cross must be tighter than the V rounding's noise floor. With eps 3e-3 (rounding
+//    4e-4) the cross error fed back through the backups: V rank grew 5 -> 100 between iterations 8
+//    and 20 and the cross error then exploded (0.005 -> 1.6), validation success peaking at 0.3-0.6
+//    (eps 6e-3: faster growth; rmax 100: the same, later). With eps 1.5e-3 V stays at rank 7-8
+//    (cross error 2e-4-4e-4) for 50 iterations and the success climbs to a plateau of 0.92-0.95.
+//    The policy is the exact one-step lookahead over the whole push action grid (top_k = 36 or 100
+//    = all actions): with the beam's top 10 by A, A's errors decided (validation 0.47 vs 0.78 at
+//    iteration 16 with the same V). The remaining failures start within 0.2 m of the goal with more
+//    than ~1.1 rad to turn and stop on the goal with 0.27-0.6 rad left: there, one push step moves the
+//    slider 2.5 mm (cost equal to 0.031 rad of orientation under rho = 0.5) while turning it 0.009 rad,
+//    and V prefers staying. 31 state nodes or 5 action nodes per axis reach the same plateau.
 //  - Warm starts pay: the cross of each iteration continues from the previous pivots, so ranks keep
 //    growing across iterations; cold crosses (initial rank 1, a few sweeps) stall at rank ~7 (quick
 //    profile: pick 0.09 vs 1.0 validation success; pull A error 0.06-0.1 vs 5e-4; pivot 0.2 vs 0.015).
@@ -44,9 +52,9 @@ Setting setting(const std::string& profile, const std::string& skill) {
   // profile: tiny / quick / paper
   const int p = profile == "tiny" ? 0 : profile == "quick" ? 1 : 2;
   if (skill == "push") {
-    const Setting s[3] = {{21, 3, 9, 1, 3e-3, 3e-3, 20, 20, 3, 4, 600, 32, 64},
-                          {21, 3, 14, 1, 3e-3, 3e-3, 50, 50, 4, 10, 800, 64, 200},
-                          {21, 3, 16, 1, 3e-3, 3e-3, 60, 60, 5, 10, 800, 64, 1000}};
+    const Setting s[3] = {{21, 3, 9, 1, 3e-3, 3e-3, 20, 20, 3, 36, 600, 32, 64},
+                          {21, 3, 26, 1, 1.5e-3, 1.5e-3, 100, 100, 4, 36, 800, 128, 200},
+                          {21, 5, 32, 1, 1.5e-3, 1.5e-3, 100, 100, 5, 100, 800, 128, 1000}};
     return s[p];
   }
   if (skill == "pivot") {
@@ -109,10 +117,14 @@ TrainingProfile make_profile(const std::string& profile, const std::string& skil
   t.advantage_cross.rmax = s.rmax_a;
   t.advantage_cross.max_sweeps = s.sweeps;
   t.policy.top_k = s.top_k;
-  // push: rounding V at 4e-4 (instead of 1e-4) slows the rank growth that ends in divergence, so the
-  // iteration peaks later and higher (quick: validation 0.47 at iteration 14 vs 0.27 at 10; 2e-3
-  // over-smooths V to rank 4 and the policy never succeeds).
-  if (skill == "push" && profile != "tiny") t.value_round = 4e-4;
+  // push: rounding V at 4e-4 removes the cross noise that otherwise feeds back through the Bellman
+  // backups (see the push notes above; 1e-4: V rank 69 and diverging at iteration 8; 1.5e-3 over-smooths
+  // V to rank 4 and the policy never succeeds). The validation success plateaus (0.92-0.95 from
+  // iteration ~21), so training stops after 5 iterations without a new best.
+  if (skill == "push" && profile != "tiny") {
+    t.value_round = 4e-4;
+    t.stop_patience = 5;
+  }
   t.validation_starts = s.validation_starts;
   t.validation_rollout.steps = s.horizon;
   p.eval.starts = s.eval_starts;
@@ -151,6 +163,7 @@ nlohmann::json to_json(const TtpiConfig& c) {
           {"validation_fraction", c.validation_fraction},
           {"validation_steps", c.validation_rollout.steps},
           {"keep_best", c.keep_best},
+          {"stop_patience", c.stop_patience},
           {"seed", c.seed}};
 }
 

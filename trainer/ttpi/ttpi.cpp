@@ -60,6 +60,7 @@ void validate(const TtpiConfig& c) {
   if (!(c.policy.shift_margin >= 0.0 && c.policy.shift_margin <= 1e6)) bad("policy.shift_margin", std::to_string(c.policy.shift_margin), "[0, 1e6]");
   if (c.validation_starts < 0 || c.validation_starts > 1000000) bad("validation_starts", std::to_string(c.validation_starts), "[0, 1000000]");
   if (!(c.validation_fraction > 0.0 && c.validation_fraction <= 1.0)) bad("validation_fraction", std::to_string(c.validation_fraction), "(0, 1]");
+  if (c.stop_patience < 0 || c.stop_patience > 100000) bad("stop_patience", std::to_string(c.stop_patience), "[0, 100000]");
   if (c.validation_rollout.steps < 1) bad("validation_rollout.steps", std::to_string(c.validation_rollout.steps), ">= 1");
   if (c.validation_rollout.block < 1) bad("validation_rollout.block", std::to_string(c.validation_rollout.block), ">= 1");
 }
@@ -130,6 +131,8 @@ TtpiResult train_ttpi(const skills::Skill& skill, const TtpiConfig& c, const Ite
     double success = -1.0;
   } best;
   const bool select = c.keep_best && c.validation_starts > 0;
+  double best_success = -1.0;
+  int since_best = 0;
 
   tt::CrossPivots value_pivots, advantage_pivots;
   bool have_value_pivots = false, have_advantage_pivots = false;
@@ -210,8 +213,15 @@ TtpiResult train_ttpi(const skills::Skill& skill, const TtpiConfig& c, const Ite
                  st.validation_success);
     res.seconds = since(t_start);
     keep_going = !callback || callback(st, res);
+    if (st.validation_success >= best_success) best_success = st.validation_success, since_best = 0;
+    else ++since_best;
+    if (c.stop_patience > 0 && c.validation_starts > 0 && since_best >= c.stop_patience && keep_going) {
+      spdlog::info("{} ttpi: validation success below the best ({:.3f}) for {} iterations: stopping", skill.name(), best_success, since_best);
+      keep_going = false;
+      res.patience_stop = true;
+    }
   }
-  res.stopped = res.iterations < c.iterations;
+  res.stopped = res.iterations < c.iterations && !res.patience_stop;
   if (select && best.iteration >= 1 && best.iteration < res.iterations) {
     spdlog::info("{} ttpi: keeping the model of iteration {} (validation success {:.3f}; last iteration {:.3f})", skill.name(),
                  best.iteration, best.success, res.history.back().validation_success);

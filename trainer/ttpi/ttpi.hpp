@@ -44,6 +44,11 @@ struct TtpiConfig {
   /// monotone and can degrade once the ranks saturate; the validation set detects it. Ignored when
   /// validation is off.
   bool keep_best = true;
+  /// Stop once the validation success has stayed below the best seen for this many iterations in a
+  /// row (0 = run all iterations). Why: when V's ranks reach rmax the capped cross's error grows by
+  /// orders of magnitude and the policy collapses for good (push, see profiles.cpp); the iterations
+  /// after that only cost time. Needs validation; [0, 100000].
+  int stop_patience = 0;
   /// Seed of every random choice (cross pivots and held-out points, validation starts).
   std::uint64_t seed = 1;
 };
@@ -79,6 +84,8 @@ struct TtpiResult {
   int model_iteration = 0;
   /// True when the callback asked to stop before config.iterations.
   bool stopped = false;
+  /// True when TtpiConfig::stop_patience ended the training before config.iterations.
+  bool patience_stop = false;
   /// Total wall time, s.
   double seconds = 0.0;
   /// One entry per iteration, iteration 0 (initial policy) first.
