@@ -104,7 +104,7 @@ class SkeletonCache {
   /// target (it has the higher objective: the run keeps the best sample seen).
   const Solution& finish(const std::vector<int>& ops, const Termination& term) {
     CacheEntry& e = cache_.at(ops);
-    if (e.run && !term.timed_out()) {
+    if (e.run && query_.converge && !term.timed_out()) {
       const double before = e.run->result().seconds;
       const OptimizerResult& r = e.run->run();
       add_times(r, before);

@@ -89,11 +89,11 @@ nlohmann::json vec_json(const Eigen::VectorXd& x, int first, int n) {
 ParsedRequest parse_plan_request(const nlohmann::json& j, const std::map<std::string, PlanningDomain>& domains) {
   if (!j.is_object()) throw RequestError("params", "expected a JSON object");
   static const std::set<std::string> known{"domain", "initial", "target", "symbolic_init", "symbolic_goal", "mode", "solutions",
-                                           "max_iterations", "seed", "deadline_ms", "optimizer", "lambda", "verify"};
+                                           "max_iterations", "seed", "deadline_ms", "optimizer", "lambda", "verify", "converge"};
   for (const auto& [k, v] : j.items())
     if (!known.count(k))
       throw RequestError(k, "unknown field; allowed: domain, initial, target, symbolic_init, symbolic_goal, mode, solutions, "
-                            "max_iterations, seed, deadline_ms, optimizer, lambda, verify");
+                            "max_iterations, seed, deadline_ms, optimizer, lambda, verify, converge");
   if (!j.contains("domain") || !j["domain"].is_string()) throw RequestError("domain", "missing or not a string");
   const std::string dn = j["domain"].get<std::string>();
   const auto dit = domains.find(dn);
@@ -161,6 +161,10 @@ ParsedRequest parse_plan_request(const nlohmann::json& j, const std::map<std::st
   if (j.contains("lambda")) {
     q.lambda = finite_number(j["lambda"], "lambda");
     if (q.lambda < 0) throw RequestError("lambda", "must be >= 0, got " + j["lambda"].dump());
+  }
+  if (j.contains("converge")) {
+    if (!j["converge"].is_boolean()) throw RequestError("converge", "expected true or false, got " + j["converge"].dump());
+    q.converge = j["converge"].get<bool>();
   }
   if (j.contains("verify")) {
     if (!j["verify"].is_boolean()) throw RequestError("verify", "expected true or false, got " + j["verify"].dump());

@@ -5,7 +5,8 @@
 //   given entry is scored, a null entry is not); symbolic_init [atoms] (default: the problem's init);
 //   symbolic_goal [literals]; mode "lsp" | "stap" (default: stap when symbolic_goal is given, else lsp);
 //   solutions [1, 100] = 5; max_iterations [1, 1e6] = 100; seed >= 0 = 0; deadline_ms > 0;
-//   optimizer cem-md | shooting | ttgo = cem-md; lambda >= 0 = 100; verify (bool) = false.
+//   optimizer cem-md | shooting | ttgo = cem-md; lambda >= 0 = 100; verify (bool) = false;
+//   converge (bool) = true: false returns the first subgoals within 0.01 of the target (PlanQuery::converge).
 // Poses are (x, y, z, roll, pitch, yaw) in m and rad, the tool (x, y, yaw).
 // Result: {solutions: [{skeleton, actions, subgoals: [{object, end_effector, tool}], values,
 //   objective, final_error, violation, verified}], stats: {iterations, optimizer_calls, screened,

@@ -65,6 +65,9 @@ int main(int argc, char** argv) {
     sub->add_option("--seed", pa.seed, "Seed of every random choice of the planner (and of verify's noise), >= 0 (default 0)");
     sub->add_option("--optimizer", pa.optimizer, "Subgoal optimiser: cem-md, shooting or ttgo (default cem-md)");
     sub->add_option("--deadline-ms", pa.deadline_ms, "Planning deadline in ms, (0, 3600000] (default: the daemon's --default-deadline-ms)");
+    sub->add_flag("--no-converge", pa.no_converge,
+                  "Return each solution's first subgoals that reach the target (final error < 0.01) instead of resuming CEM-MD to "
+                  "convergence: faster, slightly lower objective (default: converge)");
     sub->add_flag("--json", options.json, "Print the daemon's result JSON unchanged");
   };
   auto* plan = app.add_subcommand("plan", "Plan to a target: prints each solution as a numbered skeleton with its subgoals "

@@ -145,6 +145,7 @@ nlohmann::json plan_request(const PlanArgs& a) {
     r["deadline_ms"] = *a.deadline_ms;
   }
   if (a.verify) r["verify"] = true;
+  if (a.no_converge) r["converge"] = false;
   return r;
 }
 

@@ -35,6 +35,8 @@ struct PlanArgs {
   std::optional<double> deadline_ms;
   /// Ask the daemon to verify every solution by policy rollouts (the "verified" column).
   bool verify = false;
+  /// Return the first subgoals that reach the target (within 0.01) instead of the converged ones.
+  bool no_converge = false;
 };
 
 /// A number written as a decimal or as [sign][coefficient]pi[/divisor] ("pi", "-pi/2", "3pi/4").

@@ -161,3 +161,33 @@ TEST_CASE("Pausing CEM at the first good-enough subgoals leaves the returned pla
     }
   }
 }
+
+TEST_CASE("converge = false returns the paused subgoals: within 0.01 of the target, never a higher objective", "[lsp]") {
+  const auto lib = test::synthetic_library();
+  for (const std::string name : {"npm", "ppm", "pm"}) {
+    const PlanningDomain d = load_planning_domain(test::domains_dir() + "/" + name);
+    std::mt19937_64 rng(4);
+    PlanQuery q = query_for(d, test::random_target(d.geometry, rng, true), 9);
+    const PlanResult converged = plan(d, lib, q);
+    q.converge = false;
+    const PlanResult first = plan(d, lib, q);
+    // The search does not depend on the resume (it happens after it): the same skeletons (the order
+    // may differ, solutions are ranked by objective).
+    REQUIRE(first.solutions.size() == converged.solutions.size());
+    REQUIRE_FALSE(first.solutions.empty());
+    const PlannerConfig defaults;
+    for (const Solution& f : first.solutions) {
+      INFO(name << " " << join(f.skeleton));
+      const Solution* c = nullptr;
+      for (const Solution& s : converged.solutions)
+        if (s.skeleton == f.skeleton) c = &s;
+      REQUIRE(c != nullptr);
+      // A run pauses when its best sample's final error drops below first_solution_error (a run that
+      // converged before that is returned as it is, in both modes), and a resumed run keeps the best
+      // sample seen, so the converged objective can only be higher or equal.
+      const Evaluation& e = f.evaluation;
+      CHECK((e.final_error < defaults.first_solution_error || e.objective == c->evaluation.objective));
+      CHECK(e.objective <= c->evaluation.objective);
+    }
+  }
+}

@@ -39,6 +39,7 @@ TEST_CASE("a valid request is converted with defaults", "[request]") {
   CHECK(r.query.seed == 3);
   CHECK(r.query.optimizer == "cem-md");
   CHECK_FALSE(r.query.deadline_ms);
+  CHECK(r.query.converge);
 
   json j = npm_request();
   j["target"]["object"] = {0.5, 0.0, nullptr, nullptr, nullptr, 0.4};  // position and yaw only
@@ -99,6 +100,9 @@ TEST_CASE("invalid requests name the offending field", "[request]") {
   j = npm_request();
   j["mode"] = "stap";
   bad(j, "symbolic_goal", "needs a symbolic goal");
+  j = npm_request();
+  j["converge"] = "no";
+  bad(j, "converge", "true or false");
 }
 
 TEST_CASE("plan results serialise with the issue's fields", "[request]") {

@@ -214,13 +214,19 @@ TEST_CASE("lsp-bench skills, optimizers, planners and daemon run end to end on a
     REQUIRE(r.code == 0);
     CHECK(r.out.find("exit code after SIGTERM: 0 (clean)") != std::string::npos);
     const Table t = read_csv(dir.path() / "daemon.csv");
-    CHECK(t.columns == std::vector<std::string>{"clients", "requests", "failed", "unsolved", "elapsed_s", "throughput_per_s", "p50_ms", "p90_ms", "p99_ms",
-                                                "server_p50_ms"});
-    REQUIRE(t.rows.size() == 2u);
-    check_numbers(t, t.columns);
-    CHECK(t.rows[0][1] == "2");
-    CHECK(t.rows[1][1] == "4");
-    for (const auto& row : t.rows) CHECK(row[2] == "0");
+    const std::vector<std::string> numeric{"clients", "requests", "failed", "unsolved", "elapsed_s", "throughput_per_s", "p50_ms", "p90_ms", "p99_ms",
+                                           "server_p50_ms"};
+    std::vector<std::string> columns{"converge"};
+    columns.insert(columns.end(), numeric.begin(), numeric.end());
+    CHECK(t.columns == columns);
+    // Both request modes (converged plans, then "converge": false), each with 1 and 2 clients.
+    REQUIRE(t.rows.size() == 4u);
+    check_numbers(t, numeric);
+    for (std::size_t i = 0; i < 4; ++i) {
+      CHECK(t.rows[i][0] == (i < 2 ? "true" : "false"));
+      CHECK(t.rows[i][2] == (i % 2 == 0 ? "2" : "4"));
+      CHECK(t.rows[i][3] == "0");
+    }
     CHECK(well_formed_svg(dir.path() / "daemon.svg"));
   }
 #endif

@@ -48,6 +48,8 @@ struct DaemonConfig {
   int solutions = 1;
   int max_iterations = 100;
   int daemon_threads = 2;
+  /// Request modes measured: "both", "true" (converged plans, the default request) or "false".
+  std::string converge = "both";
   int timeout_ms = 30000;
   std::uint64_t seed = 1;
   std::string csv, svg;
@@ -161,6 +163,7 @@ void run(const DaemonConfig& cfg) {
   wait_ready(daemon, socket, 120000);
 
   // Targets are drawn from the client's own generator: thread-safe, and reproducible per (seed, client).
+  bool converge = true;
   const planner::RequestMaker make = [&](int client, int index, std::mt19937_64& rng) {
     const planner::PlanningDomain& d = domains[static_cast<size_t>(client + index) % domains.size()];
     const planner::Target t = bench::random_target(d.geometry, rng, index % 2 == 0);
@@ -169,6 +172,7 @@ void run(const DaemonConfig& cfg) {
                              {"solutions", cfg.solutions},
                              {"max_iterations", cfg.max_iterations},
                              {"seed", index}};
+    if (!converge) params["converge"] = false;
     return std::make_pair(std::string("plan"), params);
   };
   std::atomic<long> unsolved{0};
@@ -187,12 +191,19 @@ void run(const DaemonConfig& cfg) {
   };
 
   bench::Table raw;
-  raw.columns = {"clients", "requests", "failed", "unsolved", "elapsed_s", "throughput_per_s", "p50_ms", "p90_ms", "p99_ms", "server_p50_ms"};
+  raw.columns = {"converge", "clients", "requests", "failed", "unsolved", "elapsed_s", "throughput_per_s", "p50_ms", "p90_ms", "p99_ms", "server_p50_ms"};
   bench::Table t;
-  t.columns = {"clients", "requests", "failed", "no solution", "plans/s", "target plans/s", "p50 (ms)", "p99 (ms)", "target p99 (ms)",
+  t.columns = {"converge", "clients", "requests", "failed", "no solution", "plans/s", "target plans/s", "p50 (ms)", "p99 (ms)", "target p99 (ms)",
                "planning p50 (ms, daemon's elapsed_ms)"};
   std::vector<planner::LoadReport> reports;
+  std::vector<std::string> groups;
+  std::vector<bool> modes;
+  if (cfg.converge != "false") modes.push_back(true);
+  if (cfg.converge != "true") modes.push_back(false);
+  for (const bool mode : modes)
   for (int c : cfg.clients) {
+    converge = mode;
+    const std::string mode_name = mode ? "yes" : "no";
     planner::LoadConfig lc;
     lc.clients = c;
     lc.requests_per_client = cfg.requests;
@@ -202,18 +213,20 @@ void run(const DaemonConfig& cfg) {
     server_ms.clear();
     const planner::LoadReport r = planner::run_load(socket, lc, make, check);
     for (const auto& e : r.first_errors) spdlog::warn("{} clients: {}", c, e);
-    spdlog::info("{} clients: {} requests, {} failed, {:.1f} plans/s, p50 {:.1f} ms, p99 {:.1f} ms", c, r.requests, r.failed,
+    spdlog::info("converge {}, {} clients: {} requests, {} failed, {:.1f} plans/s, p50 {:.1f} ms, p99 {:.1f} ms", mode_name, c, r.requests, r.failed,
                  r.throughput_per_s, r.p50_ms, r.p99_ms);
-    raw.add_row({std::to_string(c), std::to_string(r.requests), std::to_string(r.failed), std::to_string(unsolved.load()), fixed(r.elapsed_s, 4),
+    raw.add_row({mode ? "true" : "false", std::to_string(c), std::to_string(r.requests), std::to_string(r.failed), std::to_string(unsolved.load()), fixed(r.elapsed_s, 4),
                  fixed(r.throughput_per_s, 3), fixed(r.p50_ms, 3), fixed(r.p90_ms, 3), fixed(r.p99_ms, 3), fixed(bench::median(server_ms), 3)});
     const bool target_row = c == 16;
-    t.add_row({std::to_string(c), std::to_string(r.requests), std::to_string(r.failed), std::to_string(unsolved.load()), fixed(r.throughput_per_s, 1),
+    t.add_row({mode_name, std::to_string(c), std::to_string(r.requests), std::to_string(r.failed), std::to_string(unsolved.load()), fixed(r.throughput_per_s, 1),
                target_row ? "≥ " + fixed(kThroughputTarget, 0) : "—", fixed(r.p50_ms, 1), fixed(r.p99_ms, 1),
                target_row ? "< " + fixed(kP99TargetMs, 0) : "—", fixed(bench::median(server_ms), 1)});
     reports.push_back(r);
+    groups.push_back(std::to_string(c) + " clients" + (modes.size() > 1 ? (mode ? ", converged" : ", first plan") : ""));
   }
   const int code = daemon.stop(30000);
-  std::cout << "\nlsp-plannerd under load — plan requests (" << cfg.solutions << " solution(s), " << cfg.max_iterations
+  std::cout << "\nlsp-plannerd under load — plan requests (converge: yes = resumed to convergence (default), no = \"converge\": false; "
+            << cfg.solutions << " solution(s), " << cfg.max_iterations
             << " MCTS iterations) for random targets on npm, ppm, pm; daemon threads " << cfg.daemon_threads << "\n\n";
   bench::print_markdown(t, std::cout);
   std::cout << "\nlsp-plannerd exit code after SIGTERM: " << code << (code == 0 ? " (clean)" : " (NOT clean)") << "\n";
@@ -223,7 +236,7 @@ void run(const DaemonConfig& cfg) {
     bench::BarChart lat{"lsp-plannerd latency", "latency (ms)", {}, {}, true};
     bench::BarSeries s_thr{"plans/s", {}, {}}, s50{"p50", {}, {}}, s99{"p99", {}, {}};
     for (size_t i = 0; i < reports.size(); ++i) {
-      const std::string g = std::to_string(cfg.clients[i]) + " clients";
+      const std::string& g = groups[i];
       thr.groups.push_back(g), lat.groups.push_back(g);
       s_thr.values.push_back(reports[i].throughput_per_s);
       s50.values.push_back(reports[i].p50_ms), s99.values.push_back(reports[i].p99_ms);
@@ -254,12 +267,16 @@ void add_daemon_bench(CLI::App& app) {
   sub->add_option("--solutions", cfg->solutions, "solutions per plan request, [1, 100] (default: 1: the first plan, as a robot stack asks)")
       ->check(CLI::Range(1, 100));
   sub->add_option("--max-iterations", cfg->max_iterations, "MCTS iterations per plan request, [1, 1e6] (default: 100)")->check(CLI::Range(1, 1000000));
+  sub->add_option("--converge", cfg->converge,
+                  "request modes to measure: true (plans resumed to convergence, the default request), false (requests with "
+                  "\"converge\": false: the first subgoals within 0.01 of the target), both (default: both)")
+      ->check(CLI::IsMember({"both", "true", "false"}));
   sub->add_option("--threads", cfg->daemon_threads, "worker threads of lsp-plannerd (its --threads), [1, 256] (default: 2 = the cores here)")
       ->check(CLI::Range(1, 256));
   sub->add_option("--timeout-ms", cfg->timeout_ms, "limit on each reply wait, ms (a timeout is a failed request), [1, 3600000] (default: 30000)")
       ->check(CLI::Range(1, 3600000));
   sub->add_option("--seed", cfg->seed, "seed of the client generators (client c draws its targets with seed + c) (default: 1)");
-  sub->add_option("--csv", cfg->csv, "write the raw rows: clients, requests, failed, unsolved (plans with no solution), elapsed_s, throughput_per_s, p50_ms, p90_ms, p99_ms (client round trip), server_p50_ms (median of the daemon's stats.elapsed_ms; NA if absent)");
+  sub->add_option("--csv", cfg->csv, "write the raw rows: converge, clients, requests, failed, unsolved (plans with no solution), elapsed_s, throughput_per_s, p50_ms, p90_ms, p99_ms (client round trip), server_p50_ms (median of the daemon's stats.elapsed_ms; NA if absent)");
   sub->add_option("--svg", cfg->svg, "write bar charts of throughput and latency per client count");
   sub->callback([cfg] { run(*cfg); });
 }
