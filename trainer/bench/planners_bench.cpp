@@ -28,6 +28,7 @@
 
 #include "common/tt/optimize.hpp"
 #include "planner/core/planner.hpp"
+#include "planner/core/verification.hpp"
 #include "trainer/bench/bench_planning.hpp"
 #include "trainer/bench/bench_report.hpp"
 #include "trainer/bench/commands.hpp"
@@ -112,10 +113,12 @@ struct RunOutcome {
   int solutions = 0;
   std::string best, families, status;
   std::vector<std::string> skeletons;
+  /// Per skeleton family: solutions checked by policy rollouts and how many the rollouts confirmed.
+  std::map<std::string, std::pair<int, int>> rollouts;
 };
 
 RunOutcome run_one(const planner::PlanningDomain& d, const planner::SkillLibrary& lib, const std::map<std::string, ValueRange>& range,
-                   const planner::PlanQuery& q) {
+                   const planner::PlanQuery& q, const planner::ExecutorMap* verify_with) {
   const planner::PlanResult r = planner::plan(d, lib, q);
   RunOutcome o;
   o.status = r.stats.status;
@@ -132,6 +135,13 @@ RunOutcome run_one(const planner::PlanningDomain& d, const planner::SkillLibrary
   std::set<std::string> fam;
   for (const auto& s : r.solutions) fam.insert(bench::join_actions(s.actions));
   for (const auto& f : fam) o.families += (o.families.empty() ? "" : ";") + f, o.skeletons.push_back(f);
+  if (verify_with) {
+    for (const auto& s : r.solutions) {
+      auto& [checked, confirmed] = o.rollouts[bench::join_actions(s.actions)];
+      ++checked;
+      confirmed += planner::verify_solution(d.geometry, s, *verify_with).verified;
+    }
+  }
   return o;
 }
 
@@ -142,6 +152,10 @@ void run(const PlannersConfig& cfg) {
   const std::vector<std::string> skills = bench::skills_for(domains);
   bench::ensure_store(cfg.store, skills, cfg.train_profile, cfg.seed);
   const planner::SkillLibrary library = planner::load_skill_library(cfg.store, skills);
+  // The skill policies, to confirm LSP's plans by rollouts (issue 4).
+  std::map<std::string, policy::SkillModel> models;
+  for (const auto& s : skills) models.emplace(s, policy::load_skill_model(cfg.store, s));
+  const planner::ExecutorMap executors = planner::executors_from(models);
   std::map<std::string, ValueRange> range;
   for (const auto& s : skills) {
     const tt::EntryRange e = tt::estimate_range(library.at(s).tensor("value").tt);
@@ -170,7 +184,7 @@ void run(const PlannersConfig& cfg) {
         q.solutions = m == "stap" ? 1 : cfg.solutions;
         if (m != "lsp") q.symbolic_goal = d.task.goal;
         q.mode = m == "stap" ? planner::PlanMode::stap : planner::PlanMode::lsp;
-        const RunOutcome o = run_one(d, library, range, q);
+        const RunOutcome o = run_one(d, library, range, q, m == "lsp" ? &executors : nullptr);
         spdlog::info("{} target {} {}: {} ({} solutions, first {:.3f} s, total {:.3f} s, error {:.4f}, reward {:.2f}) {}", d.name, i, m,
                      o.solved ? o.best : "no solution", o.solutions, o.first_s, o.elapsed_s, o.error, o.reward, o.status);
         raw.add_row({d.name, std::to_string(i), m, m == "lsp" ? "0" : "1", o.solved ? "1" : "0", fixed(o.first_s, 6), fixed(o.elapsed_s, 6),
@@ -210,11 +224,13 @@ void run(const PlannersConfig& cfg) {
 
   bench::Table f;
   f.columns = {"domain", "skeleton families found by LSP (w/o goal)", "paper's families missing", "first solution median (ms)",
-               "target (ms)", "final error mean / max", "target"};
+               "target (ms)", "final error mean / max", "target", "confirmed by rollouts, per family"};
   for (const auto& d : domains) {
     std::set<std::string> found;
     std::vector<double> first_ms, errors;
+    std::map<std::string, std::pair<int, int>> rollouts;
     for (const auto& o : out[d.name]["lsp"]) {
+      for (const auto& [fam, cc] : o.rollouts) rollouts[fam].first += cc.first, rollouts[fam].second += cc.second;
       found.insert(o.skeletons.begin(), o.skeletons.end());
       first_ms.push_back(o.first_s * 1000.0);
       errors.push_back(o.error);
@@ -226,9 +242,12 @@ void run(const PlannersConfig& cfg) {
     double emax = kNaN;
     for (double e : errors)
       if (std::isfinite(e)) emax = std::isfinite(emax) ? std::max(emax, e) : e;
+    std::string confirmed;
+    for (const auto& [fam, cc] : rollouts)
+      confirmed += (confirmed.empty() ? "" : ", ") + fam + " " + std::to_string(cc.second) + "/" + std::to_string(cc.first);
     f.add_row({d.name, fam.empty() ? "none" : fam, missing.empty() ? "none" : missing, fixed(bench::median(first_ms), 1),
                "≤ " + fixed(kFirstSolutionTargetMs, 0), fixed(mean_std(errors).mean, 4) + " / " + fixed(emax, 4),
-               "≤ " + fixed(error_targets().at(d.name), 2)});
+               "≤ " + fixed(error_targets().at(d.name), 2), confirmed.empty() ? "none" : confirmed});
   }
   std::cout << "\nLSP skeleton families, time to first solution and final error (issue 4 targets)\n\n";
   bench::print_markdown(f, std::cout);
