@@ -30,7 +30,9 @@ namespace {
 //    iteration 16 with the same V). The remaining failures start within 0.2 m of the goal with more
 //    than ~1.1 rad to turn and stop on the goal with 0.27-0.6 rad left: there, one push step moves the
 //    slider 2.5 mm (cost equal to 0.031 rad of orientation under rho = 0.5) while turning it 0.009 rad,
-//    and V prefers staying. 31 state nodes or 5 action nodes per axis reach the same plateau.
+//    and V prefers staying. 31 state nodes or 5 action nodes per axis reach the same plateau; more
+//    iterations do not help (validation 0.945 at iteration 21, 0.80 at 37, V still rank 7), hence the
+//    patience stop; 3 backups per iteration diverged (V rank 99 at iteration 4).
 //  - Warm starts pay: the cross of each iteration continues from the previous pivots, so ranks keep
 //    growing across iterations; cold crosses (initial rank 1, a few sweeps) stall at rank ~7 (quick
 //    profile: pick 0.09 vs 1.0 validation success; pull A error 0.06-0.1 vs 5e-4; pivot 0.2 vs 0.015).
