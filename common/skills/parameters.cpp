@@ -162,6 +162,11 @@ void ParamSet::apply_axis(const nlohmann::json& o, AxisSpec& a, const std::strin
       const double n = number(*it, f, skill_);
       if (n != std::floor(n) || n < 2 || n > 100000) fail(f, "= " + fmt(n) + " is out of range; allowed a whole number in [2, 100000]");
       a.nodes = static_cast<int>(n);
+    } else if (k == "grading") {
+      if (a.categorical) fail(f, "does not apply to a categorical axis");
+      const double g = number(*it, f, skill_);
+      if (!(g >= 0.0 && g <= 20.0)) fail(f, "= " + fmt(g) + " is out of range; allowed [0, 20] (0 = uniform nodes)");
+      a.grading = g;
     } else if (k == "lo" || k == "hi") {
       if (a.categorical) fail(f, "does not apply to a categorical axis");
       const double x = number(*it, f, skill_);
@@ -175,7 +180,7 @@ void ParamSet::apply_axis(const nlohmann::json& o, AxisSpec& a, const std::strin
       }
       (k == "lo" ? lo : hi) = a.bounds_fixed ? cur : x;
     } else {
-      fail(f, "is unknown; allowed: name, kind, unit, source, lo, hi, nodes, values");
+      fail(f, "is unknown; allowed: name, kind, unit, source, lo, hi, nodes, grading, values");
     }
   }
   if (!a.categorical && !(lo < hi)) fail(field, "has lo = " + fmt(lo) + " >= hi = " + fmt(hi) + "; need lo < hi");
@@ -187,7 +192,7 @@ tt::Grid ParamSet::build(const std::vector<AxisSpec>& axes) {
   std::vector<tt::Axis> out;
   out.reserve(axes.size());
   for (const auto& a : axes)
-    out.push_back(a.categorical ? tt::Axis::categorical(a.name, a.values) : tt::Axis::continuous(a.name, a.lo, a.hi, a.nodes));
+    out.push_back(a.categorical ? tt::Axis::categorical(a.name, a.values) : tt::Axis::graded(a.name, a.lo, a.hi, a.nodes, a.grading));
   return tt::Grid(std::move(out));
 }
 
@@ -207,6 +212,7 @@ nlohmann::json ParamSet::to_json() const {
         e["lo"] = a.lo;
         e["hi"] = a.hi;
         e["nodes"] = a.nodes;
+        if (a.grading > 0.0) e["grading"] = a.grading;
       }
       arr.push_back(std::move(e));
     }

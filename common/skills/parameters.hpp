@@ -34,6 +34,8 @@ struct AxisSpec {
   double lo = 0.0;
   double hi = 1.0;
   int nodes = 2;
+  /// Grading g of the continuous nodes (tt::Axis::graded): 0 uniform, g > 0 denser towards the middle.
+  double grading = 0.0;
   std::vector<double> values;     ///< categorical values (fixed by the model, not overridable)
   bool bounds_fixed = false;      ///< lo/hi follow from the model (periodic angle, slider size...)
   double min_lo = -1e300;         ///< an overridden lo must be >= min_lo

@@ -449,16 +449,18 @@ lsp::tt::Axis read_axis(Reader& r, const H5::Group& grid, const std::string& whe
   if (n < 2) r.fail(aw + " is continuous with " + std::to_string(n) + " node, need at least 2");
   for (int i = 1; i < n; ++i)
     if (!(nodes[i] > nodes[i - 1])) r.fail(aw + " nodes are not strictly increasing at index " + std::to_string(i));
-  const lsp::tt::Axis axis = lsp::tt::Axis::continuous(axis_name, nodes.front(), nodes.back(), n);
-  // Our own files reproduce the nodes bit for bit; files from other tools (e.g. numpy.linspace) may
-  // differ by the rounding of lo + (hi - lo) t, a few ulps of max(|lo|, |hi|).
+  // Our own uniform axes reproduce lo + (hi - lo) t bit for bit; nodes from other tools that are
+  // uniform up to a few ulps (numpy.linspace) are snapped to them, anything else is a graded axis.
+  const lsp::tt::Axis uniform = lsp::tt::Axis::continuous(axis_name, nodes.front(), nodes.back(), n);
   const double tol = 8 * std::numeric_limits<double>::epsilon() * std::max(std::abs(nodes.front()), std::abs(nodes.back()));
-  for (int i = 0; i < n; ++i)
-    if (std::abs(axis.node(i) - nodes[i]) > tol)
-      r.fail(aw + " is continuous but its nodes are not uniform on [" + number_string(nodes.front()) + ", " +
-             number_string(nodes.back()) + "] (node " + std::to_string(i) + " is " + number_string(nodes[i]) + ", expected " +
-             number_string(axis.node(i)) + ")");
-  return axis;
+  bool is_uniform = true;
+  for (int i = 0; i < n; ++i) is_uniform = is_uniform && std::abs(uniform.node(i) - nodes[i]) <= tol;
+  if (is_uniform) return uniform;
+  try {
+    return lsp::tt::Axis::continuous_nodes(axis_name, std::move(nodes));
+  } catch (const std::invalid_argument& e) {
+    r.fail(aw + ": " + e.what());
+  }
 }
 
 NamedTT read_tensor(Reader& r, const H5::Group& g, const std::string& name) {

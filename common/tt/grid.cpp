@@ -26,6 +26,39 @@ Axis Axis::continuous(std::string name, double lo, double hi, int n) {
   return a;
 }
 
+Axis Axis::continuous_nodes(std::string name, std::vector<double> nodes) {
+  const int n = static_cast<int>(nodes.size());
+  if (n < 2) throw std::invalid_argument("axis '" + name + "': " + std::to_string(n) + " nodes, need n >= 2");
+  for (int i = 0; i < n; ++i) {
+    if (!std::isfinite(nodes[i])) throw std::invalid_argument("axis '" + name + "': node " + std::to_string(i) + " is not finite");
+    if (i > 0 && !(nodes[i] > nodes[i - 1]))
+      throw std::invalid_argument("axis '" + name + "': nodes are not strictly increasing at index " + std::to_string(i));
+  }
+  Axis a = continuous(std::move(name), nodes.front(), nodes.back(), n);
+  if (a.nodes_ != nodes) {
+    a.nodes_ = std::move(nodes);
+    a.uniform_ = false;
+  }
+  return a;
+}
+
+Axis Axis::graded(std::string name, double lo, double hi, int n, double g) {
+  if (!(g >= 0.0 && g <= 20.0))
+    throw std::invalid_argument("axis '" + name + "': grading g = " + std::to_string(g) + " is out of range; allowed [0, 20]");
+  Axis a = continuous(std::move(name), lo, hi, n);
+  if (g == 0.0) return a;
+  const double mid = 0.5 * (lo + hi), half = 0.5 * (hi - lo), sg = std::sinh(g);
+  std::vector<double> nodes(n);
+  for (int i = 0; i < n; ++i) {
+    const double t = -1.0 + 2.0 * static_cast<double>(i) / (n - 1);
+    nodes[i] = mid + half * std::sinh(g * t) / sg;
+  }
+  nodes.front() = lo;  // exact ends, as continuous()
+  nodes.back() = hi;
+  if (n % 2 == 1) nodes[n / 2] = mid;  // the middle (the goal of a regulating skill) is a node
+  return continuous_nodes(a.name(), std::move(nodes));
+}
+
 Axis Axis::categorical(std::string name, std::vector<double> values) {
   if (values.empty()) throw std::invalid_argument("axis '" + name + "': a categorical axis needs at least one value");
   for (std::size_t i = 0; i < values.size(); ++i) {
@@ -41,6 +74,10 @@ Axis Axis::categorical(std::string name, std::vector<double> values) {
 }
 
 int Axis::nearest(double x) const {
+  if (kind_ == AxisKind::continuous && !uniform_) {
+    const Bracket b = bracket(x);
+    return (b.w > 0.5) ? b.lo + 1 : b.lo;
+  }
   if (kind_ == AxisKind::continuous) {
     const int n = size();
     const double t = (x - lo()) / (hi() - lo()) * (n - 1);
@@ -57,6 +94,12 @@ int Axis::nearest(double x) const {
 Bracket Axis::bracket(double x) const {
   if (kind_ == AxisKind::categorical) return {nearest(x), 0.0};
   const int n = size();
+  if (!uniform_) {
+    if (!(x > nodes_.front())) return {0, 0.0};  // also catches NaN
+    if (x >= nodes_.back()) return {n - 1, 0.0};
+    const int i = std::min(static_cast<int>(std::upper_bound(nodes_.begin(), nodes_.end(), x) - nodes_.begin()) - 1, n - 2);
+    return {i, (x - nodes_[i]) / (nodes_[i + 1] - nodes_[i])};
+  }
   const double t = (x - lo()) / (hi() - lo()) * (n - 1);
   if (!(t > 0)) return {0, 0.0};
   if (t >= n - 1) return {n - 1, 0.0};

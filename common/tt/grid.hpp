@@ -1,6 +1,6 @@
 #pragma once
-// A Grid discretises a box: per dimension either continuous [lo, hi] with n uniform nodes or a
-// finite categorical set of values. It maps node indices to values and continuous points to the
+// A Grid discretises a box: per dimension either continuous [lo, hi] with n nodes (uniform, or graded:
+// any strictly increasing nodes) or a finite categorical set of values. It maps node indices to values and continuous points to the
 // neighbouring nodes used for interpolation.
 
 #include <string>
@@ -29,12 +29,21 @@ class Axis {
  public:
   /// n uniform nodes on [lo, hi]; throws std::invalid_argument unless n >= 2, lo < hi, both finite.
   static Axis continuous(std::string name, double lo, double hi, int n);
+  /// A continuous axis over the given nodes (at least 2, finite, strictly increasing): a graded axis.
+  /// Nodes that are uniform to the last bit give the same axis as continuous().
+  static Axis continuous_nodes(std::string name, std::vector<double> nodes);
+  /// n nodes on [lo, hi] graded towards the middle: mid + half sinh(g t) / sinh(g), t uniform in
+  /// [-1, 1]; the spacing at the middle is g / sinh(g) times the uniform one. g = 0: continuous().
+  /// Throws std::invalid_argument like continuous(), or unless 0 <= g <= 20.
+  static Axis graded(std::string name, double lo, double hi, int n, double g);
   /// A categorical axis over the given distinct values (at least one), kept in the given order.
   static Axis categorical(std::string name, std::vector<double> values);
 
   const std::string& name() const { return name_; }
   AxisKind kind() const { return kind_; }
   bool is_categorical() const { return kind_ == AxisKind::categorical; }
+  /// Continuous with equally spaced nodes (bracket() is then a division, otherwise a binary search).
+  bool is_uniform() const { return uniform_; }
   int size() const { return static_cast<int>(nodes_.size()); }
   double lo() const { return nodes_.front(); }
   double hi() const { return nodes_.back(); }
@@ -52,6 +61,7 @@ class Axis {
   std::string name_;
   AxisKind kind_ = AxisKind::continuous;
   std::vector<double> nodes_;
+  bool uniform_ = true;
 };
 
 /// A product grid: one Axis per dimension.

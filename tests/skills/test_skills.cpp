@@ -100,7 +100,7 @@ TEST_CASE("every skill name resolves, with its own name and consistent grids", "
 
 TEST_CASE("make_skill(name, s.parameters()) rebuilds an identical skill", "[skills]") {
   std::mt19937_64 rng(2024);
-  const json tweaks = {{"dt", 0.05}, {"state_grid", {{"x", {{"nodes", 31}, {"lo", -0.4}}}}}};
+  const json tweaks = {{"dt", 0.05}, {"state_grid", {{"x", {{"nodes", 31}, {"lo", -0.4}, {"grading", 2.0}}}}}};
   for (const auto& name : lsp::skills::skill_names()) {
     json o = name == "pivot" ? json{{"dt", 0.05}, {"state_grid", {{"beta", {{"nodes", 31}}}}}} : tweaks;
     if (name == "push") o["slider_width"] = 0.08;
@@ -147,6 +147,12 @@ TEST_CASE("overrides set grid resolutions and physical constants", "[skills]") {
   const auto p = make_skill("pick", {{"state_grid", {{"theta", {{"nodes", 7}}}}}, {"gamma", 0.95}});
   CHECK(p->state_grid().axis(5).size() == 7);
   CHECK(p->gamma() == 0.95);
+  // Graded nodes: denser at the middle of the box, the same ends.
+  const auto g = make_skill("push", {{"state_grid", {{"theta", {{"nodes", 21}, {"grading", 2.0}}}}}});
+  const lsp::tt::Axis& th = g->state_grid().axis(2);
+  CHECK_FALSE(th.is_uniform());
+  CHECK(th.lo() == s->state_grid().axis(2).lo());
+  CHECK(th.node(11) - th.node(10) < th.node(20) - th.node(19));
 }
 
 TEST_CASE("bad overrides name the field, the value and the allowed range", "[skills]") {
@@ -167,6 +173,8 @@ TEST_CASE("bad overrides name the field, the value and the allowed range", "[ski
   CHECK_THROWS_WITH(make_skill("push", {{"pusher_radius", {{"value", 0.01}, {"unit", "mm"}}}}), Contains("pusher_radius.unit") && Contains("\"m\""));
   CHECK_THROWS_WITH(make_skill("push", {{"action_grid", {{"f_n", {{"values", {"a", "b"}}}}}}}), Contains("action_grid.f_n.values") && Contains("[0.0,1.0,2.0,3.0]"));
   CHECK_THROWS_WITH(make_skill("push", {{"state_grid", {{"gap", {{"hi", 0.05}}}}}}), Contains("state_grid.gap.hi") && Contains("0.035"));
+  CHECK_THROWS_WITH(make_skill("push", {{"state_grid", {{"x", {{"grading", -1}}}}}}), Contains("state_grid.x.grading") && Contains("[0, 20]"));
+  CHECK_THROWS_WITH(make_skill("push", {{"state_grid", {{"f_c", {{"grading", 2}}}}}}), Contains("state_grid.f_c.grading") && Contains("categorical"));
   CHECK(make_skill("push", {{"gap_max", 0.05}})->state_grid().axis(3).hi() == 0.05);
   CHECK_THROWS_WITH(make_skill("pull", json::array({1, 2})), Contains("pull") && Contains("JSON object"));
 }

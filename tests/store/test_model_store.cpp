@@ -74,7 +74,7 @@ Model make_model(std::uint64_t seed = 7) {
   TensorTrain value = random_tt(value_grid.sizes(), {1, 3, 2, 1}, seed);
   m.tensors["value"] = NamedTT{value_grid, value};
   Grid adv_grid({Axis::continuous("x", -0.5, 0.5, 5), Axis::categorical("face", {0, 1, 2, 3}),
-                 Axis::continuous("theta", -M_PI, M_PI, 7), Axis::categorical("mode", {-1.5, 2.0, 7.25})});
+                 Axis::graded("theta", -M_PI, M_PI, 7, 2.0), Axis::categorical("mode", {-1.5, 2.0, 7.25})});
   m.tensors["advantage"] = NamedTT{adv_grid, random_tt(adv_grid.sizes(), {1, 2, 4, 3, 1}, seed + 1)};
   m.metadata = {{"dt", 0.1},
                 {"gamma", 0.99},
@@ -248,6 +248,10 @@ TEST_CASE("store: round trip is bit-exact", "[store]") {
   REQUIRE(std::signbit(loaded.tensors.at("value").tt.core(0)(0, 0)));
   REQUIRE(loaded.tensor("advantage").grid.axis(3).is_categorical());
   REQUIRE(loaded.tensor("advantage").grid.axis(3).nodes() == std::vector<double>{-1.5, 2.0, 7.25});
+  // A graded axis comes back graded, node for node.
+  REQUIRE_FALSE(loaded.tensor("advantage").grid.axis(2).is_uniform());
+  REQUIRE(bit_equal(loaded.tensor("advantage").grid.axis(2).nodes(), m.tensor("advantage").grid.axis(2).nodes()));
+  REQUIRE(loaded.tensor("value").grid.axis(2).is_uniform());
 
   // Entries agree too (same cores, so exactly the same arithmetic).
   const std::vector<int> idx{4, 2, 6};
@@ -449,13 +453,13 @@ TEST_CASE("store: corrupt model files give clear errors", "[store]") {
     REQUIRE_THROWS_WITH(lsp::store::load_model(file),
                         Contains(f + "tensor 'value' core_0 has shape (1, 5, 3) but grid axis 0 ('x') has 6 nodes: grid/core size mismatch"));
   }
-  SECTION("continuous axis with non-uniform nodes") {
+  SECTION("continuous axis with nodes that are not increasing") {
     fresh();
     edit_file(file, [](H5::H5File& h) {
       H5::DataSet ds = h.openDataSet("value/grid/axis_0");
-      set_values(ds, {-0.5, -0.2, 0.0, 0.25, 0.5});
+      set_values(ds, {-0.5, 0.0, -0.2, 0.25, 0.5});
     });
-    REQUIRE_THROWS_WITH(lsp::store::load_model(file), Contains(f + "tensor 'value' grid axis 0 is continuous but its nodes are not uniform"));
+    REQUIRE_THROWS_WITH(lsp::store::load_model(file), Contains(f + "tensor 'value' grid axis 0 nodes are not strictly increasing at index 2"));
   }
   SECTION("categorical axis with repeated values") {
     fresh();

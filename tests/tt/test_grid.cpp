@@ -1,5 +1,7 @@
 #include <catch2/catch.hpp>
 
+#include <cmath>
+
 #include "common/tt/grid.hpp"
 
 using namespace lsp::tt;
@@ -26,6 +28,43 @@ TEST_CASE("bracket and nearest locate points between nodes and clamp outside", "
   CHECK(a.nearest(2.6) == 3);
   CHECK(a.nearest(-1.0) == 0);
   CHECK(a.nearest(100.0) == 4);
+}
+
+TEST_CASE("graded axes: nodes denser at the middle, bracket by search, uniform nodes stay uniform", "[tt][grid]") {
+  const double g = 3.0;
+  const Axis a = Axis::graded("x", -0.5, 0.5, 21, g);
+  REQUIRE(a.size() == 21);
+  CHECK_FALSE(a.is_uniform());
+  CHECK(a.node(0) == -0.5);
+  CHECK(a.node(20) == 0.5);
+  CHECK(a.node(10) == 0.0);
+  // Spacing at the middle: half * sinh(g dt) / sinh(g) with dt = 2/20; at the ends it is larger.
+  CHECK(a.node(11) - a.node(10) == Approx(0.5 * std::sinh(g * 0.1) / std::sinh(g)).epsilon(1e-12));
+  CHECK(a.node(20) - a.node(19) > 5 * (a.node(11) - a.node(10)));
+  for (int i = 0; i < 20; ++i) {
+    // Every point between two nodes brackets to them with its linear weight.
+    const double x = a.node(i) + 0.3 * (a.node(i + 1) - a.node(i));
+    const Bracket b = a.bracket(x);
+    CHECK(b.lo == i);
+    CHECK(b.w == Approx(0.3).epsilon(1e-9));
+    CHECK(a.nearest(x) == i);
+    CHECK(a.nearest(a.node(i) + 0.7 * (a.node(i + 1) - a.node(i))) == i + 1);
+  }
+  CHECK(a.bracket(-2.0).lo == 0);
+  CHECK(a.bracket(-2.0).w == 0.0);
+  CHECK(a.bracket(2.0).lo == 20);
+  CHECK(a.bracket(std::nan("")).lo == 0);
+  CHECK(Axis::graded("x", -0.5, 0.5, 21, 0.0) == Axis::continuous("x", -0.5, 0.5, 21));
+  CHECK(Axis::graded("x", -0.5, 0.5, 21, 0.0).is_uniform());
+  // Nodes given explicitly: uniform ones give the uniform axis, others a graded one.
+  const Axis u = Axis::continuous("x", 0.0, 4.0, 5);
+  CHECK(Axis::continuous_nodes("x", u.nodes()).is_uniform());
+  const Axis v = Axis::continuous_nodes("x", {0.0, 0.5, 2.0, 4.0});
+  CHECK_FALSE(v.is_uniform());
+  CHECK(v.bracket(1.25).lo == 1);
+  CHECK(v.bracket(1.25).w == Approx(0.5));
+  REQUIRE_THROWS_WITH(Axis::continuous_nodes("x", {0.0, 1.0, 1.0}), Catch::Contains("strictly increasing"));
+  REQUIRE_THROWS_WITH(Axis::graded("x", 0.0, 1.0, 5, -1.0), Catch::Contains("grading"));
 }
 
 TEST_CASE("categorical axis maps to the nearest value with no interpolation", "[tt][grid]") {
