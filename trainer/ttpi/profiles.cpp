@@ -32,7 +32,12 @@ namespace {
 //    slider 2.5 mm (cost equal to 0.031 rad of orientation under rho = 0.5) while turning it 0.009 rad,
 //    and V prefers staying. 31 state nodes or 5 action nodes per axis reach the same plateau; more
 //    iterations do not help (validation 0.945 at iteration 21, 0.80 at 37, V still rank 7), hence the
-//    patience stop; 3 backups per iteration diverged (V rank 99 at iteration 4).
+//    patience stop; 3 backups per iteration diverged (V rank 99 at iteration 4). What the near-goal
+//    turn needed was resolution *where the goal is*, in the norm the cross and the rounding measure:
+//    x, y, theta nodes graded towards 0 (sinh, g = 2; 21 nodes each) put a larger share of the grid,
+//    hence of the Frobenius norm, near the goal. Measured (quick otherwise): validation 1.000 from
+//    iteration 18, V rank 15-20; lsp-train eval 1000 starts over the whole box: success 0.997 (uniform
+//    grid: 0.947). g = 3 concentrated too much: V rank 52 at iteration 11 and growing.
 //  - Warm starts pay: the cross of each iteration continues from the previous pivots, so ranks keep
 //    growing across iterations; cold crosses (initial rank 1, a few sweeps) stall at rank ~7 (quick
 //    profile: pick 0.09 vs 1.0 validation success; pull A error 0.06-0.1 vs 5e-4; pivot 0.2 vs 0.015).
@@ -55,8 +60,8 @@ Setting setting(const std::string& profile, const std::string& skill) {
   const int p = profile == "tiny" ? 0 : profile == "quick" ? 1 : 2;
   if (skill == "push") {
     const Setting s[3] = {{21, 3, 9, 1, 3e-3, 3e-3, 20, 20, 3, 36, 600, 32, 64},
-                          {21, 3, 26, 1, 1.5e-3, 1.5e-3, 100, 100, 4, 36, 800, 128, 200},
-                          {21, 5, 32, 1, 1.5e-3, 1.5e-3, 100, 100, 5, 100, 800, 128, 1000}};
+                          {21, 3, 22, 1, 1.5e-3, 1.5e-3, 100, 100, 4, 36, 800, 128, 200},
+                          {21, 3, 30, 1, 1.5e-3, 1.5e-3, 100, 100, 5, 36, 800, 128, 1000}};
     return s[p];
   }
   if (skill == "pivot") {
@@ -126,6 +131,9 @@ TrainingProfile make_profile(const std::string& profile, const std::string& skil
   if (skill == "push" && profile != "tiny") {
     t.value_round = 4e-4;
     t.stop_patience = 5;
+    // Pose nodes graded towards the goal (tt::Axis::graded, g = 2: spacing 2.8 cm / 0.17 rad at the
+    // goal, 10 cm / 0.65 rad at the box edge, instead of 5 cm / 0.31 rad): see the push notes above.
+    for (const char* a : {"x", "y", "theta"}) p.skill_overrides["state_grid"][a]["grading"] = 2.0;
   }
   t.validation_starts = s.validation_starts;
   t.validation_rollout.steps = s.horizon;
