@@ -25,7 +25,7 @@ namespace {
 //    and 20 and the cross error then exploded (0.005 -> 1.6), validation success peaking at 0.3-0.6
 //    (eps 6e-3: faster growth; rmax 100: the same, later). With eps 1.5e-3 V stays at rank 7-8
 //    (cross error 2e-4-4e-4) for 50 iterations and the success climbs to a plateau of 0.92-0.95.
-//    The policy is the exact one-step lookahead over the whole push action grid (top_k = 36 or 100
+//    The policy is the exact one-step lookahead over the whole push action grid (top_k = 36
 //    = all actions): with the beam's top 10 by A, A's errors decided (validation 0.47 vs 0.78 at
 //    iteration 16 with the same V). The remaining failures start within 0.2 m of the goal with more
 //    than ~1.1 rad to turn and stop on the goal with 0.27-0.6 rad left: there, one push step moves the
