@@ -18,6 +18,7 @@
 #include <H5Cpp.h>
 
 #include "common/store/model_store.hpp"
+#include "tests/temp_dir.hpp"
 
 namespace fs = std::filesystem;
 using Catch::Matchers::Contains;
@@ -30,26 +31,7 @@ using lsp::tt::TensorTrain;
 
 namespace {
 
-// A fresh directory under the system temp dir, removed with everything in it at scope exit.
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl = (fs::temp_directory_path() / "lsp-store-test-XXXXXX").string();
-    if (!::mkdtemp(tmpl.data())) throw std::runtime_error("mkdtemp failed");
-    path_ = tmpl;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const fs::path& path() const { return path_; }
-  fs::path operator/(const std::string& name) const { return path_ / name; }
-
- private:
-  fs::path path_;
-};
+using TempDir = lsp::test::TempDir;
 
 // ranks = r_0..r_d with r_0 = r_d = 1; entries standard normal from a fixed seed.
 TensorTrain random_tt(const std::vector<int>& sizes, const std::vector<int>& ranks, std::uint64_t seed) {

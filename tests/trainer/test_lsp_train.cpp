@@ -8,7 +8,7 @@
 #include <sstream>
 #include <string>
 
-#include "tests/trainer/temp_dir.hpp"
+#include "tests/temp_dir.hpp"
 
 namespace {
 

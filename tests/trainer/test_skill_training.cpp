@@ -6,7 +6,7 @@
 
 #include "common/policy/skill_model.hpp"
 #include "common/store/model_store.hpp"
-#include "tests/trainer/temp_dir.hpp"
+#include "tests/temp_dir.hpp"
 #include "trainer/ttpi/metrics.hpp"
 #include "trainer/ttpi/profiles.hpp"
 #include "trainer/ttpi/skill_store.hpp"
