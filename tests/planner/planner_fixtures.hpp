@@ -91,6 +91,13 @@ inline SkillLibrary synthetic_library() {
 
 namespace lsp::planner::test {
 
+/// Operator or action names joined with '-' (the skeleton families' spelling).
+inline std::string join(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : "-") + x;
+  return s;
+}
+
 /// A random target of the object's full pose that needs several skills: NPM a flipped box standing
 /// away from the wall; PPM the cube held in the air, flat (edge family) or flipped (flip family);
 /// PM the block held in the air within reach. flipped selects the PPM variant.

@@ -21,11 +21,7 @@ using namespace lsp::planner;
 
 namespace {
 
-std::string join(const std::vector<std::string>& v) {
-  std::string s;
-  for (const auto& x : v) s += (s.empty() ? "" : "-") + x;
-  return s;
-}
+using test::join;
 
 // Quantile by the nearest-rank rule (q = 0.5: the upper median of an even count, as before).
 double quantile(std::vector<double> v, double q) {

@@ -18,11 +18,7 @@ using namespace lsp::planner;
 
 namespace {
 
-std::string join(const std::vector<std::string>& v) {
-  std::string s;
-  for (const auto& x : v) s += (s.empty() ? "" : "-") + x;
-  return s;
-}
+using test::join;
 
 PlanQuery query_for(const PlanningDomain& d, const Target& t, std::uint64_t seed) {
   PlanQuery q;
