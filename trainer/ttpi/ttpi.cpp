@@ -128,9 +128,10 @@ TtpiResult train_ttpi(const skills::Skill& skill, const TtpiConfig& c, const Ite
     tt::TensorTrain value, advantage;
     policy::TtPolicy policy;
     int iteration = -1;
-    double success = -1.0;
   } best;
   const bool select = c.keep_best && c.validation_starts > 0;
+  // Best validation success so far (ties count as new bests: the later model is kept) and the
+  // iterations since it, for keep_best and stop_patience.
   double best_success = -1.0;
   int since_best = 0;
 
@@ -204,7 +205,12 @@ TtpiResult train_ttpi(const skills::Skill& skill, const TtpiConfig& c, const Ite
     res.iterations = iter;
     res.model_iteration = iter;
     st.validation_success = validate_policy();
-    if (select && st.validation_success >= best.success) best = {res.value, res.advantage, res.policy, iter, st.validation_success};
+    if (st.validation_success >= best_success) {
+      best_success = st.validation_success, since_best = 0;
+      if (select) best = {res.value, res.advantage, res.policy, iter};
+    } else {
+      ++since_best;
+    }
     st.seconds = since(t_iter);
     res.history.push_back(st);
     spdlog::info("{} ttpi it {}/{}: V rank {} ({} evals, {:.2f} s, err {:.2g}) A rank {} ({} evals, {:.2f} s, err {:.2g}); {:.2f} s; validation success {:.3f}",
@@ -213,8 +219,6 @@ TtpiResult train_ttpi(const skills::Skill& skill, const TtpiConfig& c, const Ite
                  st.validation_success);
     res.seconds = since(t_start);
     keep_going = !callback || callback(st, res);
-    if (st.validation_success >= best_success) best_success = st.validation_success, since_best = 0;
-    else ++since_best;
     if (c.stop_patience > 0 && c.validation_starts > 0 && since_best >= c.stop_patience && keep_going) {
       spdlog::info("{} ttpi: validation success below the best ({:.3f}) for {} iterations: stopping", skill.name(), best_success, since_best);
       keep_going = false;
@@ -224,7 +228,7 @@ TtpiResult train_ttpi(const skills::Skill& skill, const TtpiConfig& c, const Ite
   res.stopped = res.iterations < c.iterations && !res.patience_stop;
   if (select && best.iteration >= 1 && best.iteration < res.iterations) {
     spdlog::info("{} ttpi: keeping the model of iteration {} (validation success {:.3f}; last iteration {:.3f})", skill.name(),
-                 best.iteration, best.success, res.history.back().validation_success);
+                 best.iteration, best_success, res.history.back().validation_success);
     res.value = std::move(best.value);
     res.advantage = std::move(best.advantage);
     res.policy = std::move(best.policy);
