@@ -141,8 +141,13 @@ TEST_CASE("a face switch pushes on the new face in the same step and costs c_f",
   s.step(x_on3, sw, xn3);
   for (int k = 0; k < 6; ++k) CHECK(xn(0, k) == xn3(0, k));
   CHECK(xn(0, 5) == 3.0);
-  // Face 3 pushes along -y of the slider frame, rotated by theta = 1: the slider moves (v_n > 0).
-  CHECK(std::hypot(xn(0, 0) - 0.2, xn(0, 1) + 0.3) > 0.5 * 0.06 * s.dt() * 0.1);
+  // And it is face 3's quasi-static motion: the face-frame twist rotated by theta + 3 pi/2, one Euler step.
+  const auto m = lsp::skills::pusher_slider_motion(s.c(), s.mu_p(), s.contact_p_x(3), 0.05, 0.06, 0.02);
+  const double phi = 1.0 + 1.5 * M_PI;
+  CHECK(xn(0, 0) == Approx(0.2 + s.dt() * (std::cos(phi) * m.v.x() - std::sin(phi) * m.v.y())).margin(kTol));
+  CHECK(xn(0, 1) == Approx(-0.3 + s.dt() * (std::sin(phi) * m.v.x() + std::cos(phi) * m.v.y())).margin(kTol));
+  CHECK(xn(0, 2) == Approx(1.0 + s.dt() * m.omega).margin(kTol));
+  CHECK(m.v.norm() > 0.0);
   Eigen::VectorXd r1(1), r2(1);
   s.reward(x, stay, r1);
   s.reward(x, sw, r2);
