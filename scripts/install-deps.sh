@@ -4,7 +4,10 @@
 #   libtorch (the SAC/PPO baselines of lsp-bench skills) is installed by default; without it
 #   everything else still builds and the baselines are reported as not built.
 set -euo pipefail
-pkgs=(g++ cmake make libeigen3-dev libhdf5-dev libcli11-dev libspdlog-dev catch2 nlohmann-json3-dev libomp-dev)
+# libmujoco-dev: plan execution in physics; libsystemd-dev: socket activation and readiness of the
+# daemon; libopenmpi-dev: batch benchmarks across machines; python3-pytest: the Python client's tests.
+pkgs=(g++ cmake make libeigen3-dev libhdf5-dev libcli11-dev libspdlog-dev catch2 nlohmann-json3-dev libomp-dev
+      libmujoco-dev libsystemd-dev libopenmpi-dev openmpi-bin python3 python3-pytest)
 if [[ "${1:-}" != "--without-torch" && "${LSP_WITH_TORCH:-1}" != "0" ]]; then pkgs+=(libtorch-dev); fi
 missing=()
 for p in "${pkgs[@]}"; do dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p"); done
