@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The README's main command: installs the dependencies, builds, trains the quick skill library into
+# The README's main command: installs the demo's dependencies, builds the demo's binaries, trains the quick skill library into
 # models/store/ (skipped when all five models are there and load), starts lsp-plannerd on a socket
 # under the build folder, plans one paper scenario per domain (NPM, PPM, PM), prints the plans,
 # writes their drawings (SVG), verifies every solution by policy rollouts, and stops the daemon.
@@ -12,10 +12,12 @@ store=${LSP_STORE:-models/store}
 demo_dir="$build/demo"
 step() { printf '\n== %s\n' "$*"; }
 
-step "dependencies"
-bash scripts/install-deps.sh
-step "build ($build)"
-bash scripts/build.sh
+# Only what the demo runs: the demo's packages (no libtorch, no test frameworks) and its three binaries;
+# scripts/test.sh installs and builds everything.
+step "dependencies (the demo's set)"
+bash scripts/install-deps.sh --demo
+step "build ($build): lsp-train, lsp-plannerd, lsp-plan"
+LSP_TARGETS="lsp-train lsp-plannerd lsp-plan" bash scripts/build.sh -DLSP_BUILD_TESTS=OFF
 plannerd="$build/planner/daemon/lsp-plannerd"
 plan="$build/planner/daemon/lsp-plan"
 train="$build/trainer/lsp_train/lsp-train"
@@ -33,6 +35,7 @@ if ((trained)); then
   echo "all ${#skills[@]} models present and loadable; not training (delete $store/*.h5 to retrain)"
 else
   mkdir -p "$store"
+  echo "training the quick library (each skill logs its iterations with an ETA; about 2 min on 2 cores)"
   "$train" train all --store "$store" --profile quick
 fi
 "$train" list --store "$store"

@@ -3,5 +3,5 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
-bash scripts/build.sh
+bash scripts/build.sh -DLSP_BUILD_TESTS=ON  # ON again after a demo build, which turns the tests off
 ctest --test-dir "${LSP_BUILD_DIR:-build}" --output-on-failure -j2 --timeout 600

@@ -213,10 +213,13 @@ TtpiResult train_ttpi(const skills::Skill& skill, const TtpiConfig& c, const Ite
     }
     st.seconds = since(t_iter);
     res.history.push_back(st);
-    spdlog::info("{} ttpi it {}/{}: V rank {} ({} evals, {:.2f} s, err {:.2g}) A rank {} ({} evals, {:.2f} s, err {:.2g}); {:.2f} s; validation success {:.3f}",
+    // ETA at the last iteration's pace: ranks, and with them the cost, grow over the iterations, so
+    // the mean pace so far would promise more than the last one.
+    spdlog::info("{} ttpi it {}/{}: V rank {} ({} evals, {:.2f} s, err {:.2g}) A rank {} ({} evals, {:.2f} s, err {:.2g}); {:.2f} s; validation "
+                 "success {:.3f}; ETA {:.0f} s",
                  skill.name(), iter, c.iterations, max_rank(st.value.ranks), st.value.evaluations, st.value.seconds, st.value.error_estimate,
                  max_rank(st.advantage.ranks), st.advantage.evaluations, st.advantage.seconds, st.advantage.error_estimate, st.seconds,
-                 st.validation_success);
+                 st.validation_success, st.seconds * (c.iterations - iter));
     res.seconds = since(t_start);
     keep_going = !callback || callback(st, res);
     if (c.stop_patience > 0 && c.validation_starts > 0 && since_best >= c.stop_patience && keep_going) {
