@@ -442,7 +442,9 @@ Evaluation SkeletonObjective::details(const Eigen::VectorXd& z) const {
   for (int k = 0; k < steps(); ++k) {
     double before[kDimsTool];
     std::copy(x, x + d, before);
+    const double viol_before = viol;
     apply_step(k, z.data(), x, states, 0, &viol);
+    ev.step_violations.push_back(viol - viol_before);
     dist += configuration_distance(before, x, d);
     ev.subgoals.push_back(Eigen::Map<Eigen::VectorXd>(x, d));
     ev.skills.push_back(steps_[k].spec->skill);
@@ -480,20 +482,21 @@ void SkeletonObjective::final_configurations(const tt::PointBatch& z, tt::PointB
   }
 }
 
-double SkeletonObjective::error_lower_bound(int probes, std::uint64_t seed, int max_combinations) const {
+StructuralBound SkeletonObjective::structural_bound(int probes, std::uint64_t seed, int max_combinations) const {
   std::vector<int> cat;
   long combos = 1;
   for (int j = 0; j < num_variables(); ++j)
     if (vars_[j].categorical) {
       cat.push_back(j);
       combos *= static_cast<long>(vars_[j].values.size());
-      if (combos > max_combinations) return 0.0;
+      if (combos > max_combinations) return {};
     }
   probes = std::max(probes, 2);
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   tt::PointBatch z(probes, num_variables()), fin;
-  double bound = std::numeric_limits<double>::infinity();
+  StructuralBound best;
+  best.bound = std::numeric_limits<double>::infinity();
   for (long c = 0; c < combos; ++c) {
     long rest = c;
     for (int j : cat) {
@@ -506,16 +509,19 @@ double SkeletonObjective::error_lower_bound(int probes, std::uint64_t seed, int 
         for (int p = 0; p < probes; ++p) z(p, j) = vars_[j].lo + (vars_[j].hi - vars_[j].lo) * u(rng);
     final_configurations(z, fin);
     double e2 = 0.0;
+    std::vector<StructuralBound::Fixed> fixed_coords;
     for (int co : target_.scored) {
       bool fixed = true;
       for (int p = 1; p < probes && fixed; ++p) fixed = std::abs(angle_or_diff(co, fin(p, co), fin(0, co))) < 1e-12;
       if (!fixed) continue;
       const double diff = angle_or_diff(co, fin(0, co), target_.value(co));
       e2 += diff * diff;
+      fixed_coords.push_back({co, fin(0, co), target_.value(co)});
     }
-    bound = std::min(bound, std::sqrt(e2));
+    if (std::sqrt(e2) < best.bound) best.bound = std::sqrt(e2), best.fixed = std::move(fixed_coords);
   }
-  return std::isfinite(bound) ? bound : 0.0;
+  if (!std::isfinite(best.bound)) return {};
+  return best;
 }
 
 }  // namespace lsp::planner

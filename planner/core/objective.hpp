@@ -55,6 +55,22 @@ struct Evaluation {
   double objective = 0.0;
   double final_error = 0.0;
   double violation = 0.0;
+  /// Per step, the part of `violation` its switch constraints contribute (the rest is skill states
+  /// outside their trained boxes: segment_states against the skills' grids).
+  std::vector<double> step_violations;
+};
+
+/// What the structural screen found (SkeletonObjective::structural_bound): the bound, and for the
+/// categorical choice that attains it the scored coordinates no continuous variable moves, with their
+/// final value and the target's.
+struct StructuralBound {
+  struct Fixed {
+    int coord = 0;
+    double value = 0.0;
+    double target = 0.0;
+  };
+  double bound = 0.0;
+  std::vector<Fixed> fixed;
 };
 
 /// Preallocated buffers of one batched evaluation; reuse it across calls of the same batch size.
@@ -98,7 +114,11 @@ class SkeletonObjective final : public BatchObjective {
   /// untouched) give an error no continuous choice can reduce; the bound is the smallest such error
   /// over the combinations. Returns 0 (no screen) when there are more than max_combinations.
   /// The MCTS uses it to skip optimising skeletons that cannot reach the target.
-  double error_lower_bound(int probes = 8, std::uint64_t seed = 0, int max_combinations = 256) const;
+  double error_lower_bound(int probes = 8, std::uint64_t seed = 0, int max_combinations = 256) const {
+    return structural_bound(probes, seed, max_combinations).bound;
+  }
+  /// error_lower_bound with the coordinates behind it.
+  StructuralBound structural_bound(int probes = 8, std::uint64_t seed = 0, int max_combinations = 256) const;
 
  private:
   struct Segment {

@@ -44,6 +44,9 @@ struct CacheEntry {
   bool reached = false;
   /// Rejected by the structural error bound, never optimised.
   bool screened = false;
+  StructuralBound bound;
+  /// Order in which the search first reached it.
+  int order = 0;
   Solution solution;
   /// A CEM-MD run paused when it first reached the target (PlannerConfig::first_solution_error),
   /// with its objective; finish() resumes it to convergence.
@@ -65,6 +68,7 @@ class SkeletonCache {
     const auto it = cache_.find(ops);
     if (it != cache_.end()) return it->second;
     CacheEntry e;
+    e.order = static_cast<int>(cache_.size());
     Solution& s = e.solution;
     for (int op : ops) {
       s.skeleton.push_back(domain_.task.operators[op].name);
@@ -72,7 +76,8 @@ class SkeletonCache {
     }
     auto obj = std::make_unique<SkeletonObjective>(domain_.geometry, library_, s.actions, query_.initial, query_.target, objective_config_);
     const std::uint64_t seed = skeleton_seed(query_.seed, ops);
-    if (config_.screen && obj->error_lower_bound(8, seed) >= threshold_) {
+    if (config_.screen) e.bound = obj->structural_bound(8, seed);
+    if (config_.screen && e.bound.bound >= threshold_) {
       ++screened_;
       e.screened = true;
       return cache_.emplace(ops, std::move(e)).first->second;
@@ -116,6 +121,14 @@ class SkeletonCache {
     e.run.reset();
     e.objective.reset();
     return e.solution;
+  }
+
+  /// Every skeleton screened or optimised, in search order.
+  std::vector<SkeletonReport> reports() const {
+    std::vector<SkeletonReport> out(cache_.size());
+    for (const auto& [ops, e] : cache_)
+      out[e.order] = {e.solution.skeleton, e.solution.actions, e.screened, e.bound, e.solution.evaluation, e.reached};
+    return out;
   }
 
   int calls() const { return calls_; }
@@ -281,6 +294,7 @@ PlanningDomain load_planning_domain(const std::filesystem::path& dir) {
   for (const auto& a : d.task.domain.actions)
     if (!d.geometry.operators.count(a.name))
       throw std::invalid_argument((dir / "geometry.json").string() + ": operators: no spec for PDDL action '" + a.name + "'");
+  if (std::filesystem::is_regular_file(dir / "start.json")) d.start = load_start_rules(dir / "start.json", d.task, d.geometry);
   return d;
 }
 
@@ -302,6 +316,7 @@ PlanResult plan(const PlanningDomain& domain, const SkillLibrary& library, const
   sort_solutions(res.solutions);
   res.stats.optimizer_calls = cache.calls();
   res.stats.screened = cache.screened();
+  res.tried = cache.reports();
   cache.add_times(res.stats);
   res.stats.elapsed_ms = ms_since(t0);
   return res;

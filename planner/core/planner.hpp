@@ -31,19 +31,21 @@
 #include "planner/core/geometry.hpp"
 #include "planner/core/mcts.hpp"
 #include "planner/core/objective.hpp"
+#include "planner/core/symbolic_start.hpp"
 #include "planner/pddl/task.hpp"
 
 namespace lsp::planner {
 
-/// A domain: its grounded PDDL task and its geometry.
+/// A domain: its grounded PDDL task, its geometry and which start atoms follow from the poses.
 struct PlanningDomain {
   std::string name;
   pddl::Task task;
   DomainGeometry geometry;
+  StartRules start;
 };
 
-/// Loads `<dir>/domain.pddl`, `problem.pddl` and `geometry.json`, and checks that every lifted action
-/// has a geometric spec. Throws (std::invalid_argument / ParseError / std::runtime_error) naming the file.
+/// Loads `<dir>/domain.pddl`, `problem.pddl`, `geometry.json` and, if present, `start.json`, and
+/// checks that every lifted action has a geometric spec. Throws (std::invalid_argument / ParseError / std::runtime_error) naming the file.
 PlanningDomain load_planning_domain(const std::filesystem::path& dir);
 
 /// The skills a domain's operators run, sorted.
@@ -143,10 +145,25 @@ struct PlanStats {
   std::string status;
 };
 
+/// A skeleton the search handed to the optimiser or screened out, and what came of it (the material
+/// of explanations: explanation.hpp).
+struct SkeletonReport {
+  std::vector<std::string> skeleton;
+  std::vector<std::string> actions;
+  /// Rejected by the structural bound (`bound`), never optimised.
+  bool screened = false;
+  StructuralBound bound;
+  /// Optimised: the evaluation of its best subgoals, and whether they reach the target.
+  Evaluation evaluation;
+  bool reached = false;
+};
+
 struct PlanResult {
   /// Distinct solved skeletons, best objective first.
   std::vector<Solution> solutions;
   PlanStats stats;
+  /// Every skeleton screened or optimised, in the order the search first reached it.
+  std::vector<SkeletonReport> tried;
 };
 
 /// Plans for the query. Deterministic for a given seed when no deadline binds.

@@ -89,11 +89,12 @@ nlohmann::json vec_json(const Eigen::VectorXd& x, int first, int n) {
 ParsedRequest parse_plan_request(const nlohmann::json& j, const std::map<std::string, PlanningDomain>& domains) {
   if (!j.is_object()) throw RequestError("params", "expected a JSON object");
   static const std::set<std::string> known{"domain", "initial", "target", "symbolic_init", "symbolic_goal", "mode", "solutions",
-                                           "max_iterations", "seed", "deadline_ms", "optimizer", "lambda", "verify", "converge"};
+                                           "max_iterations", "seed", "deadline_ms", "optimizer", "lambda", "verify", "converge",
+                                           "explain"};
   for (const auto& [k, v] : j.items())
     if (!known.count(k))
       throw RequestError(k, "unknown field; allowed: domain, initial, target, symbolic_init, symbolic_goal, mode, solutions, "
-                            "max_iterations, seed, deadline_ms, optimizer, lambda, verify, converge");
+                            "max_iterations, seed, deadline_ms, optimizer, lambda, verify, converge, explain");
   if (!j.contains("domain") || !j["domain"].is_string()) throw RequestError("domain", "missing or not a string");
   const std::string dn = j["domain"].get<std::string>();
   const auto dit = domains.find(dn);
@@ -117,8 +118,15 @@ ParsedRequest parse_plan_request(const nlohmann::json& j, const std::map<std::st
 
   const pddl::Task& task = r.domain->task;
   try {
-    q.symbolic_init = j.contains("symbolic_init") ? task.state_from_atoms(string_list(j["symbolic_init"], "symbolic_init"), "symbolic_init")
-                                                  : task.init;
+    q.symbolic_init = task.init;
+    if (j.contains("symbolic_init")) {
+      q.symbolic_init = task.state_from_atoms(string_list(j["symbolic_init"], "symbolic_init"), "symbolic_init");
+      r.symbolic_source = "request";
+    } else if (j.contains("initial") && !r.domain->start.empty()) {
+      r.start_facts = derive_start_facts(r.domain->start, g, q.initial);
+      q.symbolic_init = apply_start_facts(r.domain->start, r.start_facts, task.init);
+      r.symbolic_source = "geometry";
+    }
   } catch (const RequestError&) {
     throw;
   } catch (const std::exception& e) {
@@ -166,11 +174,21 @@ ParsedRequest parse_plan_request(const nlohmann::json& j, const std::map<std::st
     if (!j["converge"].is_boolean()) throw RequestError("converge", "expected true or false, got " + j["converge"].dump());
     q.converge = j["converge"].get<bool>();
   }
+  if (j.contains("explain")) {
+    if (!j["explain"].is_boolean()) throw RequestError("explain", "expected true or false, got " + j["explain"].dump());
+    r.explain = j["explain"].get<bool>();
+  }
   if (j.contains("verify")) {
     if (!j["verify"].is_boolean()) throw RequestError("verify", "expected true or false, got " + j["verify"].dump());
     r.verify = j["verify"].get<bool>();
   }
   return r;
+}
+
+nlohmann::json symbolic_start_json(const ParsedRequest& r) {
+  nlohmann::json facts = nlohmann::json::array();
+  for (const auto& f : r.start_facts) facts.push_back({{"atom", f.atom}, {"holds", f.holds}, {"reason", f.reason}});
+  return {{"source", r.symbolic_source}, {"atoms", r.domain->task.describe(r.query.symbolic_init)}, {"facts", std::move(facts)}};
 }
 
 nlohmann::json configuration_to_json(const Eigen::VectorXd& x, const DomainGeometry& g) {

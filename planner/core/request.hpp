@@ -3,14 +3,17 @@
 //   domain (string, required); initial {object[6], end_effector[6], tool[3] (PM)} (each part optional,
 //   default from geometry.json); target {object[6], end_effector[6], tool[3]} (at least one part; every
 //   given entry is scored, a null entry is not); symbolic_init [atoms] (default: the problem's init);
+//   (with `initial` and a domain start.json, the geometric atoms are derived from the poses: symbolic_start.hpp);
 //   symbolic_goal [literals]; mode "lsp" | "stap" (default: stap when symbolic_goal is given, else lsp);
 //   solutions [1, 100] = 5; max_iterations [1, 1e6] = 100; seed >= 0 = 0; deadline_ms > 0;
 //   optimizer cem-md | shooting | ttgo = cem-md; lambda >= 0 = 100; verify (bool) = false;
-//   converge (bool) = true: false returns the first subgoals within 0.01 of the target (PlanQuery::converge).
+//   converge (bool) = true: false returns the first subgoals within 0.01 of the target (PlanQuery::converge);
+//   explain (bool) = false: add "explanation" (explanation.hpp) even when solutions were found.
 // Poses are (x, y, z, roll, pitch, yaw) in m and rad, the tool (x, y, yaw).
 // Result: {solutions: [{skeleton, actions, subgoals: [{object, end_effector, tool}], values,
 //   objective, final_error, violation, verified}], stats: {iterations, optimizer_calls, screened,
-//   optimizer_ms, approximation_ms, inference_ms, elapsed_ms, first_solution_ms, status}}.
+//   optimizer_ms, approximation_ms, inference_ms, elapsed_ms, first_solution_ms, status},
+//   symbolic_init: {source, atoms, facts} (symbolic_start_json), explanation (no solution, or explain)}.
 
 #include <map>
 #include <stdexcept>
@@ -37,12 +40,20 @@ struct ParsedRequest {
   const PlanningDomain* domain = nullptr;
   PlanQuery query;
   bool verify = false;
+  bool explain = false;
+  /// Where query.symbolic_init came from: "request" (symbolic_init), "geometry" (derived from
+  /// `initial`: start_facts), "problem" (problem.pddl's :init).
+  std::string symbolic_source = "problem";
+  std::vector<StartFact> start_facts;
 };
 
 /// Validates and converts a request. Throws RequestError naming the field: unknown field or domain,
 /// wrong types or vector lengths, non-finite numbers, a target or initial configuration outside the
 /// domain's workspace, unparsable or unknown symbolic atoms, out-of-range options.
 ParsedRequest parse_plan_request(const nlohmann::json& request, const std::map<std::string, PlanningDomain>& domains);
+
+/// {source, atoms: the start's true atoms, facts: [{atom, holds, reason}] (derived only)}.
+nlohmann::json symbolic_start_json(const ParsedRequest& r);
 
 /// A configuration as {object, end_effector[, tool]}.
 nlohmann::json configuration_to_json(const Eigen::VectorXd& x, const DomainGeometry& g);

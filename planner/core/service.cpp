@@ -3,6 +3,7 @@
 #include <cmath>
 #include <set>
 
+#include "planner/core/explanation.hpp"
 #include "planner/core/verification.hpp"
 
 namespace lsp::planner {
@@ -82,6 +83,11 @@ nlohmann::json serve_plan(const PlanService& service, const nlohmann::json& para
       if (can_verify(service, s.evaluation.skills)) s.verified = verify_solution(r.domain->geometry, s, ex).verified;
   }
   nlohmann::json out = result_to_json(res, r.domain->geometry);
+  out["symbolic_init"] = symbolic_start_json(r);
+  if (r.explain || res.solutions.empty()) {
+    const double threshold = config.error_threshold > 0 ? config.error_threshold : r.domain->geometry.success_error;
+    out["explanation"] = explain_plan(*r.domain, service.library, r.query, res, threshold, config.violation_tolerance);
+  }
   for (std::size_t i = 0; i < res.solutions.size(); ++i) {
     nlohmann::json z = nlohmann::json::array();
     for (Eigen::Index j = 0; j < res.solutions[i].z.size(); ++j) z.push_back(res.solutions[i].z(j));

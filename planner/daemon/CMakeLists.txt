@@ -16,7 +16,7 @@ find_package(Threads REQUIRED)
 target_link_libraries(lsp_rpc PUBLIC nlohmann_json::nlohmann_json spdlog::spdlog Threads::Threads)
 
 # lsp-plan's plan/verify presentation (flags -> request, human text, SVG); no planner code.
-add_library(lsp_plan_client plan_args.cpp plan_format.cpp plan_svg.cpp)
+add_library(lsp_plan_client plan_args.cpp plan_explanation.cpp plan_format.cpp plan_svg.cpp)
 target_include_directories(lsp_plan_client PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(lsp_plan_client PUBLIC nlohmann_json::nlohmann_json)
 
@@ -38,8 +38,20 @@ if(TARGET lsp_planner AND TARGET lsp_policy AND TARGET lsp_store AND TARGET lsp_
   target_compile_definitions(lsp_planner_service PUBLIC LSP_HAVE_PLANNER=1)
 endif()
 
-add_executable(lsp-plannerd lsp_plannerd_main.cpp)
+# Socket activation and readiness for systemd, when libsystemd is there (optional).
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(LIBSYSTEMD IMPORTED_TARGET libsystemd)
+endif()
+add_executable(lsp-plannerd lsp_plannerd_main.cpp service_manager.cpp)
 target_link_libraries(lsp-plannerd PRIVATE lsp_planner_service CLI11::CLI11)
+if(LIBSYSTEMD_FOUND)
+  target_link_libraries(lsp-plannerd PRIVATE PkgConfig::LIBSYSTEMD)
+  target_compile_definitions(lsp-plannerd PRIVATE LSP_HAVE_SYSTEMD=1)
+else()
+  message(STATUS "lsp-plannerd: libsystemd not found, built without socket activation and sd_notify")
+  target_compile_definitions(lsp-plannerd PRIVATE LSP_HAVE_SYSTEMD=0)
+endif()
 
 add_executable(lsp-plan lsp_plan_main.cpp)
 target_link_libraries(lsp-plan PRIVATE lsp_planner_service CLI11::CLI11)

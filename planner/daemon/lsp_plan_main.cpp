@@ -68,6 +68,9 @@ int main(int argc, char** argv) {
     sub->add_flag("--no-converge", pa.no_converge,
                   "Return each solution's first subgoals that reach the target (final error < 0.01) instead of resuming CEM-MD to "
                   "convergence: faster, slightly lower objective (default: converge)");
+    sub->add_flag("--explain", pa.explain,
+                  "Explain the result even when solutions were found: per skeleton family tried or screened out, the outcome and its "
+                  "cause with the numbers (a plan without solutions is always explained)");
     sub->add_flag("--json", options.json, "Print the daemon's result JSON unchanged");
   };
   auto* plan = app.add_subcommand("plan", "Plan to a target: prints each solution as a numbered skeleton with its subgoals "

@@ -9,6 +9,7 @@
 #include "planner/daemon/planner_methods.hpp"
 #include "planner/daemon/planner_state.hpp"
 #include "planner/daemon/rpc_server.hpp"
+#include "planner/daemon/service_manager.hpp"
 #include "planner/daemon/signal_pipe.hpp"
 #include "planner/daemon/snapshot.hpp"
 
@@ -16,7 +17,8 @@ int main(int argc, char** argv) {
   using namespace lsp::planner;
   CLI::App app{"lsp-plannerd: serves plans from the trained skill library as JSON-RPC 2.0 (one JSON object per "
                "line) on a Unix stream socket of mode 0600. SIGTERM/SIGINT: finish requests in flight, remove the "
-               "socket, exit 0. SIGHUP: reload the store and the domains.\nExit codes: 0 clean stop, 1 could not "
+               "socket, exit 0. SIGHUP: reload the store and the domains. Under systemd: accepts a socket-activated listening "
+               "socket and reports READY=1 / RELOADING=1 (Type=notify; units in scripts/systemd/).\nExit codes: 0 clean stop, 1 could not "
                "start (bad file, socket in use), 2 bad flags."};
   PlannerStateOptions load;
   ServerConfig server;
@@ -29,8 +31,8 @@ int main(int argc, char** argv) {
                                            "optionally problem.pddl (may be empty)")
       ->required()->check(CLI::ExistingDirectory);
   app.add_option("--socket", server.socket_path, "Path of the Unix socket to create (mode 0600; at most 107 bytes). "
-                                                 "A stale socket of a dead daemon is replaced; a live one is refused")
-      ->required();
+                                                 "A stale socket of a dead daemon is replaced; a live one is refused. "
+                                                 "Required unless systemd passes a listening socket (socket activation)");
   app.add_option("--threads", server.threads, "Worker threads serving requests, 1-256")
       ->check(CLI::Range(1, 256))->capture_default_str();
   app.add_option("--log-level", log_level, "Log level on stderr: trace|debug|info|warn|error|off")
@@ -61,20 +63,36 @@ int main(int argc, char** argv) {
   load.domains_dir = domains_dir;
 
   try {
+    server.listen_fd = inherited_listen_fd();
+    if (server.listen_fd < 0 && server.socket_path.empty()) {
+      spdlog::error("--socket is required (no socket was passed by socket activation)");
+      return 2;
+    }
     SignalPipe signals;  // first: a SIGTERM during loading is queued, not fatal
     Snapshot<PlannerState> state;
     state.set(load_planner_state(load, 1));
     Dispatcher dispatcher(dispatch);
     add_planner_methods(dispatcher, state);
     // Reloads are serialised by the server; a failed load throws before set(), keeping the old state.
+    // The service manager hears RELOADING=1 before a reload and READY=1 after it, failed or not.
     const ReloadHook reload = [&state, &load] {
-      auto next = load_planner_state(load, state.get()->generation + 1);
-      nlohmann::json summary = load_summary(*next);
-      state.set(std::move(next));
-      return summary;
+      notify_service_manager("RELOADING=1");
+      try {
+        auto next = load_planner_state(load, state.get()->generation + 1);
+        nlohmann::json summary = load_summary(*next);
+        state.set(std::move(next));
+        notify_service_manager("READY=1\nSTATUS=serving generation " + std::to_string(state.get()->generation));
+        return summary;
+      } catch (const std::exception& e) {
+        notify_service_manager(std::string("READY=1\nSTATUS=reload failed, serving the previous state: ") + e.what());
+        throw;
+      }
     };
     RpcServer rpc(server, dispatcher, reload);
+    if (server.listen_fd >= 0) spdlog::info("socket activation: serving the inherited socket '{}'", rpc.socket_path());
+    notify_service_manager("READY=1\nSTATUS=serving generation " + std::to_string(state.get()->generation));
     rpc.run(&signals);
+    notify_service_manager("STOPPING=1");
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return 1;

@@ -146,6 +146,7 @@ nlohmann::json plan_request(const PlanArgs& a) {
   }
   if (a.verify) r["verify"] = true;
   if (a.no_converge) r["converge"] = false;
+  if (a.explain) r["explain"] = true;
   return r;
 }
 

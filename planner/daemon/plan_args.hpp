@@ -37,6 +37,9 @@ struct PlanArgs {
   bool verify = false;
   /// Return the first subgoals that reach the target (within 0.01) instead of the converged ones.
   bool no_converge = false;
+  /// Ask for the explanation (per skeleton family: reached, missed or screened out, and why) even
+  /// when solutions were found; without it only a plan with no solution is explained.
+  bool explain = false;
 };
 
 /// A number written as a decimal or as [sign][coefficient]pi[/divisor] ("pi", "-pi/2", "3pi/4").

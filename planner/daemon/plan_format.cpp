@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "planner/daemon/plan_args.hpp"
+#include "planner/daemon/plan_explanation.hpp"
 
 namespace lsp::planner {
 
@@ -186,6 +187,7 @@ void print_plan(std::ostream& out, const nlohmann::json& request, const nlohmann
     print_aligned(out, header, rows, right, "  ");
   }
   if (solutions.empty()) out << "no solution reached the target\n";
+  print_explanation(out, result);
 }
 
 void print_verification(std::ostream& out, const std::string& label, const nlohmann::json& result) {

@@ -63,7 +63,7 @@ struct RpcServer::Connection {
 };
 
 void validate(const ServerConfig& c) {
-  if (c.socket_path.empty()) throw std::invalid_argument("socket_path must not be empty");
+  if (c.socket_path.empty() && c.listen_fd < 0) throw std::invalid_argument("socket_path must not be empty");
   check_field("threads", c.threads, 1, 256);
   check_field<std::size_t>("max_message_bytes", c.max_message_bytes, 1024, std::size_t{1} << 30);
   check_field("idle_timeout_ms", c.idle_timeout_ms, 1, 86'400'000);
@@ -81,7 +81,8 @@ RpcServer::RpcServer(ServerConfig config, Dispatcher& dispatcher, ReloadHook rel
 
   wake_fd_.reset(::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC));
   if (!wake_fd_) throw std::runtime_error(std::string("eventfd: ") + std::strerror(errno));
-  listener_ = listen_unix(config_.socket_path);  // before the pool exists: no thread sees the umask change
+  // Before the pool exists: no thread sees the umask change of the bind.
+  listener_ = config_.listen_fd >= 0 ? adopt_listening_socket(config_.listen_fd) : listen_unix(config_.socket_path);
   pool_ = std::make_unique<WorkerPool>(config_.threads);
   started_ = SteadyClock::now();
   spdlog::info("listening on '{}' with {} worker thread(s)", listener_.path, config_.threads);

@@ -31,8 +31,11 @@ class SignalPipe;
 class WorkerPool;
 
 struct ServerConfig {
-  /// Path of the Unix socket to create (mode 0600); required, at most 107 bytes.
+  /// Path of the Unix socket to create (mode 0600); at most 107 bytes; required unless listen_fd is set.
   std::string socket_path;
+  /// A listening socket to serve instead of creating socket_path (systemd socket activation); the
+  /// server owns the descriptor from then on and leaves the socket file to its creator. -1: none.
+  int listen_fd = -1;
   /// Worker threads running handlers; [1, 256].
   int threads = 2;
   /// Longest accepted message line in bytes (newline excluded); [1024, 1073741824]. Default 1 MiB.

@@ -88,8 +88,32 @@ ListeningSocket listen_unix(const std::string& path, int backlog) {
   return ls;
 }
 
+ListeningSocket adopt_listening_socket(int fd) {
+  ListeningSocket ls;
+  ls.fd.reset(fd);
+  ls.owned = false;
+  int value = 0;
+  socklen_t len = sizeof(value);
+  const auto option = [&](int name) {
+    len = sizeof(value);
+    if (::getsockopt(fd, SOL_SOCKET, name, &value, &len) != 0)
+      throw std::runtime_error("inherited descriptor " + std::to_string(fd) + " is not a socket: " + errno_text(errno));
+    return value;
+  };
+  if (option(SO_DOMAIN) != AF_UNIX || option(SO_TYPE) != SOCK_STREAM || option(SO_ACCEPTCONN) == 0)
+    throw std::runtime_error("inherited descriptor " + std::to_string(fd) + " is not a listening Unix stream socket");
+  const int flags = ::fcntl(fd, F_GETFL);
+  if (flags < 0 || ::fcntl(fd, F_SETFL, flags | O_NONBLOCK) != 0 || ::fcntl(fd, F_SETFD, FD_CLOEXEC) != 0)
+    throw std::runtime_error("cannot make inherited socket " + std::to_string(fd) + " non-blocking: " + errno_text(errno));
+  sockaddr_un addr{};
+  socklen_t alen = sizeof(addr);
+  if (::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &alen) == 0 && alen > sizeof(sa_family_t) && addr.sun_path[0] != '\0')
+    ls.path.assign(addr.sun_path, ::strnlen(addr.sun_path, sizeof(addr.sun_path)));
+  return ls;
+}
+
 void remove_socket_file(const ListeningSocket& socket) {
-  if (socket.path.empty()) return;
+  if (socket.path.empty() || !socket.owned) return;
   struct stat st {};
   if (::lstat(socket.path.c_str(), &st) != 0) return;
   if (st.st_dev != socket.device || st.st_ino != socket.inode) {

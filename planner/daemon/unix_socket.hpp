@@ -30,6 +30,8 @@ struct ListeningSocket {
   std::string path;
   dev_t device = 0;
   ino_t inode = 0;
+  /// The file is ours to remove at shutdown (false for a socket handed over by systemd, which owns it).
+  bool owned = true;
 };
 
 /// Binds and listens on `path` with mode 0600. If a socket file exists there: a daemon that accepts a
@@ -39,6 +41,11 @@ struct ListeningSocket {
 /// exists with wider permissions; umask is process-wide, so call this before starting threads that
 /// create files. Throws std::invalid_argument if the path does not fit sockaddr_un.
 ListeningSocket listen_unix(const std::string& path, int backlog = 128);
+
+/// Serves an already listening socket (socket activation): checks that `fd` is a listening AF_UNIX
+/// stream socket, makes it non-blocking and close-on-exec, and takes ownership of it; the file at its
+/// address is never removed. Throws std::runtime_error saying what `fd` is instead.
+ListeningSocket adopt_listening_socket(int fd);
 
 /// Removes the socket file if it is still the one `socket` created.
 void remove_socket_file(const ListeningSocket& socket);

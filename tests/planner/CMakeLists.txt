@@ -1,7 +1,7 @@
 # Planner tests, one executable per part; each is added once its source and its library exist.
 # To add a part: append it to the list and set planner_<part>_libs to the libraries it links.
 set(planner_pddl_libs lsp_pddl)
-set(planner_core_parts geometry optimizer mcts lsp request verification service bench folded)
+set(planner_core_parts geometry optimizer mcts lsp request verification service bench folded symbolic_start)
 foreach(part ${planner_core_parts})
   set(planner_${part}_libs lsp_planner)
 endforeach()
