@@ -12,6 +12,7 @@
 #include "common/skills/push.hpp"
 #include "common/skills/skill.hpp"
 #include "common/tt/tensor_train.hpp"
+#include "tests/temp_dir.hpp"
 #include "trainer/rl/continuous_actions.hpp"
 #include "trainer/rl/ppo.hpp"
 #include "trainer/rl/rl_agent.hpp"
@@ -224,4 +225,87 @@ TEST_CASE("SAC runs are reproducible for a seed", "[rl]") {
   b.act(x, ub);
   CHECK(ua == ub);
   CHECK(a.value(x) == b.value(x));
+}
+
+TEST_CASE("Checkpoints: every one is seen, the best by validation success is returned", "[rl]") {
+  const Integrator1d skill;
+  const PointBatch probe = eval_starts();
+  for (const auto kind : {lsp::trainer::RlAgent::Kind::sac, lsp::trainer::RlAgent::Kind::ppo}) {
+    INFO((kind == lsp::trainer::RlAgent::Kind::sac ? "sac" : "ppo"));
+    // Actions on the probe states at each checkpoint, as the callback saw the networks then.
+    std::vector<PointBatch> seen;
+    const lsp::trainer::RlCheckpointCallback record = [&](const lsp::trainer::RlCheckpoint&, const lsp::policy::PolicyFunction& pi,
+                                                          const lsp::trainer::ValueFunction& v) {
+      PointBatch u;
+      pi(probe, u);
+      seen.push_back(u);
+      REQUIRE(v(probe).allFinite());
+    };
+    lsp::trainer::RlAgent agent;
+    if (kind == lsp::trainer::RlAgent::Kind::sac) {
+      lsp::trainer::SacConfig c;
+      c.envs = 4, c.horizon = 20, c.batch_size = 32, c.learning_starts = 100, c.env_steps = 800, c.replay_ratio = 0.5, c.seed = 5;
+      c.checkpoints = 4, c.validation_starts = 16, c.validation_horizon = kHorizon;
+      agent = lsp::trainer::train_sac(skill, c, record);
+    } else {
+      lsp::trainer::PpoConfig c;
+      c.envs = 4, c.horizon = 20, c.rollout_steps = 25, c.env_steps = 800, c.seed = 5;
+      c.checkpoints = 4, c.validation_starts = 16, c.validation_horizon = kHorizon;
+      agent = lsp::trainer::train_ppo(skill, c, record);
+    }
+    const auto& st = agent.stats();
+    REQUIRE(st.checkpoints.size() == 4u);
+    REQUIRE(seen.size() == 4u);
+    CHECK(st.checkpoints.back().env_steps == 800);
+    REQUIRE(st.best_checkpoint >= 0);
+    for (std::size_t k = 0; k < st.checkpoints.size(); ++k) {
+      // The best is the last checkpoint with the highest validation success.
+      if (static_cast<int>(k) < st.best_checkpoint) CHECK(st.checkpoints[k].validation_success <= st.checkpoints[st.best_checkpoint].validation_success);
+      if (static_cast<int>(k) > st.best_checkpoint) CHECK(st.checkpoints[k].validation_success < st.checkpoints[st.best_checkpoint].validation_success);
+      if (k > 0) CHECK(st.checkpoints[k].env_steps > st.checkpoints[k - 1].env_steps);
+    }
+    PointBatch u;
+    agent.act(probe, u);
+    CHECK(u == seen[st.best_checkpoint]);  // the networks of the best checkpoint, bit for bit
+    CHECK(st.clock_seconds <= st.train_seconds);
+  }
+}
+
+TEST_CASE("A time budget stops training: a spent budget runs at most one step", "[rl]") {
+  const Integrator1d skill;
+  lsp::trainer::SacConfig c;
+  c.envs = 4, c.horizon = 20, c.batch_size = 32, c.learning_starts = 100, c.env_steps = 100000000, c.seed = 5;
+  // Any clock reading after the first step exceeds this budget, whatever the machine's speed.
+  c.time_budget = 1e-12;
+  for (const bool cpu : {false, true}) {
+    c.cpu_clock = cpu;
+    const lsp::trainer::RlAgent a = lsp::trainer::train_sac(skill, c);
+    CHECK(a.stats().time_limited);
+    CHECK(a.stats().env_steps <= 4);  // at most the step that found the budget spent
+    lsp::trainer::PpoConfig p;
+    p.envs = 4, p.horizon = 20, p.env_steps = 100000000, p.seed = 5, p.time_budget = 1e-12, p.cpu_clock = cpu;
+    const lsp::trainer::RlAgent b = lsp::trainer::train_ppo(skill, p);
+    CHECK(b.stats().time_limited);
+    CHECK(b.stats().gradient_steps == 0);  // the cut batch is dropped, not learned from
+  }
+  c.time_budget = -1.0;
+  CHECK_THROWS_WITH(lsp::trainer::train_sac(skill, c), Catch::Contains("time_budget"));
+}
+
+TEST_CASE("save_agent / load_agent round-trip the networks", "[rl]") {
+  const Integrator1d skill;
+  lsp::trainer::PpoConfig c;
+  c.envs = 4, c.horizon = 20, c.rollout_steps = 25, c.env_steps = 200, c.seed = 9;
+  const lsp::trainer::RlAgent a = lsp::trainer::train_ppo(skill, c);
+  lsp::test::TempDir dir;
+  lsp::trainer::save_agent(a, dir / "ppo.pt");
+  const lsp::trainer::RlAgent b = lsp::trainer::load_agent(skill, lsp::trainer::RlAgent::Kind::ppo, c.hidden, c.reward_scale, dir / "ppo.pt");
+  const PointBatch x = eval_starts();
+  PointBatch ua, ub;
+  a.act(x, ua);
+  b.act(x, ub);
+  CHECK(ua == ub);
+  CHECK(a.value(x) == b.value(x));
+  CHECK_THROWS_WITH(lsp::trainer::load_agent(skill, lsp::trainer::RlAgent::Kind::sac, c.hidden, c.reward_scale, dir / "ppo.pt"),
+                    Catch::Contains("not a SAC agent"));
 }

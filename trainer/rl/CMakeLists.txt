@@ -13,7 +13,7 @@ if(NOT Torch_FOUND)
   message(STATUS "lsp_rl: libtorch not found (scripts/install-deps.sh --with-torch), SAC/PPO baselines not built")
   return()
 endif()
-add_library(lsp_rl continuous_actions.cpp rl_agent.cpp sac.cpp ppo.cpp)
+add_library(lsp_rl continuous_actions.cpp rl_agent.cpp checkpointer.cpp sac.cpp ppo.cpp)
 target_include_directories(lsp_rl PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(lsp_rl PUBLIC lsp_ttpi lsp_policy lsp_skills lsp_tt PRIVATE ${TORCH_LIBRARIES} spdlog::spdlog)
 

@@ -103,12 +103,53 @@ struct RlAgent::Impl {
   RlTrainStats stats;
 
   Impl(Kind k, const skills::Skill& skill, double reward_scale);
+  /// Creates the SAC actor and twin critics (freshly initialised from torch's global generator).
+  void build_sac(int hidden);
+  /// Creates the PPO actor and critic with Stable-Baselines3's orthogonal initialisation.
+  void build_ppo(int hidden, double initial_log_std);
   /// Deterministic network action in [-1, 1] units, (N, A).
   torch::Tensor mean_action(const torch::Tensor& features) const;
   /// Critic value in learning units (scaled rewards), (N).
   torch::Tensor critic_value(const torch::Tensor& features) const;
   /// Network actions a (N, A) in [-1, 1] units -> full skill actions (N x action dims).
   void to_skill_actions(const tt::PointBatch& x, const torch::Tensor& a, tt::PointBatch& cont, tt::PointBatch& full) const;
+  /// Every parameter of the networks act() and value() use, in a fixed order (what save_agent writes).
+  std::vector<torch::Tensor> parameters() const;
 };
 
 }  // namespace lsp::trainer
+
+namespace lsp::trainer::detail {
+
+/// The budget and checkpoints of one training run (RlRunConfig): the training clock (wall or CPU,
+/// paused while validating), whether the budget is spent, when the next checkpoint is due, the
+/// validation of the deterministic policy there, and a copy of the best networks so far, restored
+/// by finish(). SAC and PPO call it from their loops.
+class Checkpointer {
+ public:
+  Checkpointer(const RlRunConfig& config, const skills::Skill& skill, RlAgent::Impl& agent, const RlCheckpointCallback& callback);
+  /// Training clock so far, s.
+  double clock() const;
+  /// True once env_steps or the time budget is used up (stats.time_limited says which).
+  bool spent();
+  /// True when a checkpoint is due (always false without checkpoints).
+  bool due() const;
+  /// Validates, calls the callback, keeps a copy of the networks when they are the best so far.
+  void checkpoint();
+  /// A last checkpoint unless one was just taken, the best networks restored, the clock recorded.
+  void finish();
+
+ private:
+  double now() const;
+  const RlRunConfig& c_;
+  const skills::Skill& skill_;
+  RlAgent::Impl& m_;
+  RlCheckpointCallback callback_;
+  tt::PointBatch validation_;
+  double start_ = 0.0, paused_ = 0.0;
+  int taken_ = 0;
+  double best_success_ = -1.0;
+  std::vector<torch::Tensor> best_;
+};
+
+}  // namespace lsp::trainer::detail

@@ -59,7 +59,7 @@ void validate(const PpoConfig& c) {
   if (!(c.initial_log_std >= -20.0 && c.initial_log_std <= 2.0)) bad("initial_log_std", std::to_string(c.initial_log_std), "[-20, 2]");
 }
 
-RlAgent train_ppo(const skills::Skill& skill, const PpoConfig& c) {
+RlAgent train_ppo(const skills::Skill& skill, const PpoConfig& c, const RlCheckpointCallback& callback) {
   validate(c);
   const auto t0 = std::chrono::steady_clock::now();
   torch::manual_seed(c.seed);
@@ -68,9 +68,7 @@ RlAgent train_ppo(const skills::Skill& skill, const PpoConfig& c) {
 
   auto m = std::make_unique<RlAgent::Impl>(RlAgent::Kind::ppo, skill, c.reward_scale);
   const int nf = m->encoder.features(), na = m->actions.dims();
-  m->ppo_actor = detail::PpoActor(nf, c.hidden, na, c.initial_log_std);
-  m->critic = detail::mlp(nf, c.hidden, 1, true);
-  detail::orthogonal_init(m->critic, std::sqrt(2.0), 1.0);
+  m->build_ppo(c.hidden, c.initial_log_std);
   std::vector<torch::Tensor> params = m->ppo_actor->parameters();
   for (const auto& p : m->critic->parameters()) params.push_back(p);
   torch::optim::Adam opt(params, torch::optim::AdamOptions(c.learning_rate));
@@ -98,10 +96,13 @@ RlAgent train_ppo(const skills::Skill& skill, const PpoConfig& c) {
     std::memcpy(out, v.data_ptr<float>(), sizeof(float) * states.rows());
   };
 
-  while (st.env_steps < c.env_steps) {
-    // Collect up to T steps of every episode (fewer when the budget runs out).
+  detail::Checkpointer budget(c, skill, *m, callback);
+  while (!budget.spent()) {
+    // Collect up to T steps of every episode (fewer when the step budget runs out; when the time
+    // budget runs out the partial batch is dropped: its update would overrun the budget).
     int steps = 0;
     for (int t = 0; t < T && st.env_steps < c.env_steps; ++t, ++steps) {
+      if (c.time_budget > 0.0 && budget.spent()) break;
       const long first = static_cast<long>(t) * n;
       float* fo = obs.data_ptr<float>() + first * nf;
       m->encoder.encode(x, fo);
@@ -137,6 +138,7 @@ RlAgent train_ppo(const skills::Skill& skill, const PpoConfig& c) {
         t_episode = 0;
       }
     }
+    if (st.time_limited) break;
     // GAE(lambda) backwards in time: delta_t = r_t + gamma V(s_{t+1}) - V(s_t),
     // A_t = delta_t + gamma lambda A_{t+1}, the recursion cut where an episode was truncated.
     if (!cut[steps - 1]) values_at(x, last_v.data());
@@ -191,7 +193,9 @@ RlAgent train_ppo(const skills::Skill& skill, const PpoConfig& c) {
                    c.env_steps, st.gradient_steps, torch::exp(m->ppo_actor->log_std).mean().item<double>(),
                    st.episode_returns.empty() ? std::nan("") : st.episode_returns.back());
     }
+    if (budget.due()) budget.checkpoint();
   }
+  budget.finish();
   st.final_exploration = torch::exp(m->ppo_actor->log_std).mean().item<double>();
   st.train_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return RlAgent(std::move(m));

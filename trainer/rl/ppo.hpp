@@ -42,7 +42,8 @@ void validate(const PpoConfig& config);
 
 /// Trains PPO on skill (its continuous actions; see ContinuousActions). Deterministic for a given
 /// config; sets torch::manual_seed (global libtorch state) and the libtorch thread count for the run
-/// (restored afterwards).
-RlAgent train_ppo(const skills::Skill& skill, const PpoConfig& config);
+/// (restored afterwards). Training stops at config.env_steps or config.time_budget; with
+/// config.checkpoints the best checkpoint is returned and `callback` sees every one.
+RlAgent train_ppo(const skills::Skill& skill, const PpoConfig& config, const RlCheckpointCallback& callback = {});
 
 }  // namespace lsp::trainer

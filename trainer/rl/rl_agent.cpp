@@ -118,6 +118,20 @@ RlAgent::Impl::Impl(Kind k, const skills::Skill& skill, double scale)
   action_half = (0.5 * (actions.hi() - actions.lo())).transpose();
 }
 
+void RlAgent::Impl::build_sac(int hidden) {
+  const int nf = encoder.features(), na = actions.dims();
+  sac_actor = detail::SacActor(nf, hidden, na);
+  q1 = detail::mlp(nf + na, hidden, 1, false);
+  q2 = detail::mlp(nf + na, hidden, 1, false);
+}
+
+void RlAgent::Impl::build_ppo(int hidden, double initial_log_std) {
+  const int nf = encoder.features(), na = actions.dims();
+  ppo_actor = detail::PpoActor(nf, hidden, na, initial_log_std);
+  critic = detail::mlp(nf, hidden, 1, true);
+  detail::orthogonal_init(critic, std::sqrt(2.0), 1.0);
+}
+
 torch::Tensor RlAgent::Impl::mean_action(const torch::Tensor& features) const {
   if (kind == Kind::sac) return sac_actor.ptr()->mean_action(features);
   return torch::clamp(ppo_actor.ptr()->forward(features), -1.0, 1.0);
@@ -199,6 +213,10 @@ void validate(const RlRunConfig& c) {
   if (!(c.learning_rate > 0.0 && c.learning_rate <= 1.0)) bad("learning_rate", std::to_string(c.learning_rate), "(0, 1]");
   if (!(c.reward_scale > 0.0 && c.reward_scale <= 1e6)) bad("reward_scale", std::to_string(c.reward_scale), "(0, 1e6]");
   if (c.threads < 1 || c.threads > 256) bad("threads", std::to_string(c.threads), "[1, 256]");
+  if (!(c.time_budget >= 0.0 && c.time_budget <= 1e8)) bad("time_budget", std::to_string(c.time_budget), "[0, 1e8] s");
+  if (c.checkpoints < 0 || c.checkpoints > 100000) bad("checkpoints", std::to_string(c.checkpoints), "[0, 100000]");
+  if (c.validation_starts < 0 || c.validation_starts > 1000000) bad("validation_starts", std::to_string(c.validation_starts), "[0, 1e6]");
+  if (c.validation_horizon < 1 || c.validation_horizon > 10000000) bad("validation_horizon", std::to_string(c.validation_horizon), "[1, 1e7]");
 }
 
 }  // namespace lsp::trainer

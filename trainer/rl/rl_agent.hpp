@@ -4,6 +4,8 @@
 // only lsp_rl's own .cpp files include torch.
 
 #include <cstdint>
+#include <filesystem>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -23,6 +25,23 @@ struct RlRunConfig {
   /// Training budget: environment transitions summed over the parallel episodes, rounded up to a
   /// multiple of envs; [1, 1e10].
   std::int64_t env_steps = 20000;
+  /// Training budget on the training clock, s: training stops at whichever of env_steps and this
+  /// comes first (0 = no time budget); [0, 1e8]. The clock leaves out checkpoint validation.
+  double time_budget = 0.0;
+  /// The training clock: false = wall time, true = the CPU time of this process (all its threads),
+  /// which a shared machine does not stretch. Either way checkpoint validation is not counted.
+  bool cpu_clock = false;
+  /// Checkpoints spread evenly over the budget (over time_budget when set, else over env_steps), the
+  /// last one at the end. At each, the deterministic policy is rolled out from validation_starts
+  /// states and its success rate recorded; the agent returned is the checkpoint with the best
+  /// validation success (ties: the later one). 0: no checkpoints, the last networks are returned;
+  /// [0, 100000].
+  int checkpoints = 0;
+  /// Validation starts of every checkpoint, drawn once from the seed, uniform over the whole state box
+  /// (0: checkpoints only call the callback, the last one is kept); [0, 1e6].
+  int validation_starts = 64;
+  /// Horizon of the validation rollouts, steps; [1, 1e7].
+  int validation_horizon = 200;
   /// Episodes simulated in parallel through one batched Skill::step call per time step; [1, 65536].
   int envs = 16;
   /// Episode length in steps; episodes start at uniform random states of the whole state box and are
@@ -41,6 +60,16 @@ struct RlRunConfig {
   int threads = 1;
 };
 
+/// One checkpoint of a training run.
+struct RlCheckpoint {
+  /// Training clock (RlRunConfig::cpu_clock), s.
+  double clock_seconds = 0.0;
+  std::int64_t env_steps = 0;
+  std::int64_t gradient_steps = 0;
+  /// Success rate over the validation starts (NaN without validation starts).
+  double validation_success = 0.0;
+};
+
 /// What training did and cost.
 struct RlTrainStats {
   /// Wall time of train_sac / train_ppo, s.
@@ -54,7 +83,21 @@ struct RlTrainStats {
   std::vector<double> episode_returns;
   /// SAC: final entropy temperature alpha; PPO: final mean policy standard deviation (in [-1, 1] units).
   double final_exploration = 0.0;
+  /// The training clock at the end (RlRunConfig::cpu_clock says which clock), s; no validation in it.
+  double clock_seconds = 0.0;
+  /// Wall time spent validating and in the checkpoint callback, s (in train_seconds, not in clock_seconds).
+  double checkpoint_seconds = 0.0;
+  /// True when the time budget ended training (false: env_steps did).
+  bool time_limited = false;
+  /// Every checkpoint in order.
+  std::vector<RlCheckpoint> checkpoints;
+  /// Index into checkpoints of the networks returned (-1 without checkpoints: the last networks).
+  int best_checkpoint = -1;
 };
+
+/// Called at every checkpoint with the networks of that moment as a deterministic policy and a
+/// critic (reward units); both are valid during the call only. Its time is not charged to the budget.
+using RlCheckpointCallback = std::function<void(const RlCheckpoint&, const policy::PolicyFunction&, const ValueFunction&)>;
 
 class RlAgent {
  public:
@@ -92,9 +135,17 @@ class RlAgent {
   const RlTrainStats& stats() const;
 
  private:
+  friend void save_agent(const RlAgent& agent, const std::filesystem::path& file);
   const Impl& impl() const;
   std::unique_ptr<Impl> impl_;
 };
+
+/// Writes the agent's networks (every parameter, libtorch archive) to `file`. Throws std::runtime_error
+/// naming the file.
+void save_agent(const RlAgent& agent, const std::filesystem::path& file);
+/// An agent for `skill` with the networks save_agent wrote; kind and hidden must be those of the
+/// saved run. Throws std::runtime_error naming the file when it cannot be read or does not match.
+RlAgent load_agent(const skills::Skill& skill, RlAgent::Kind kind, int hidden, double reward_scale, const std::filesystem::path& file);
 
 /// Table I metrics of an agent, computed exactly as trainer::evaluate does for TTPI (same starts and
 /// pairs for the same config.seed, same rollouts), with agent.value() as V.

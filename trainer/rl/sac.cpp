@@ -119,7 +119,7 @@ void validate(const SacConfig& c) {
     bad("target_entropy_per_dim", std::to_string(c.target_entropy_per_dim), "[-1e3, 1e3]");
 }
 
-RlAgent train_sac(const skills::Skill& skill, const SacConfig& c) {
+RlAgent train_sac(const skills::Skill& skill, const SacConfig& c, const RlCheckpointCallback& callback) {
   validate(c);
   const auto t0 = std::chrono::steady_clock::now();
   torch::manual_seed(c.seed);
@@ -128,9 +128,7 @@ RlAgent train_sac(const skills::Skill& skill, const SacConfig& c) {
 
   auto m = std::make_unique<RlAgent::Impl>(RlAgent::Kind::sac, skill, c.reward_scale);
   const int nf = m->encoder.features(), na = m->actions.dims();
-  m->sac_actor = detail::SacActor(nf, c.hidden, na);
-  m->q1 = detail::mlp(nf + na, c.hidden, 1, false);
-  m->q2 = detail::mlp(nf + na, c.hidden, 1, false);
+  m->build_sac(c.hidden);
   torch::nn::Sequential q1_target = detail::mlp(nf + na, c.hidden, 1, false);
   torch::nn::Sequential q2_target = detail::mlp(nf + na, c.hidden, 1, false);
   copy_parameters(*m->q1, *q1_target);
@@ -146,6 +144,7 @@ RlAgent train_sac(const skills::Skill& skill, const SacConfig& c) {
   const int n = c.envs, batch = c.batch_size;
   const tt::Grid& grid = skill.state_grid();
   Replay replay(std::min(c.buffer_size, c.env_steps), nf, na);
+  detail::Checkpointer budget(c, skill, *m, callback);
   // Workspaces reused by every step and every update.
   std::vector<float> fx(static_cast<std::size_t>(n) * nf), fx2(fx.size()), a_net(static_cast<std::size_t>(n) * na);
   std::vector<float> bs(static_cast<std::size_t>(batch) * nf), bs2(bs.size()), ba(static_cast<std::size_t>(batch) * na), br(batch);
@@ -202,7 +201,7 @@ RlAgent train_sac(const skills::Skill& skill, const SacConfig& c) {
     ++st.gradient_steps;
   };
 
-  while (st.env_steps < c.env_steps) {
+  while (!budget.spent()) {
     m->encoder.encode(x, fx.data());
     if (st.env_steps < c.learning_starts) {
       for (float& v : a_net) v = uniform(rng);
@@ -237,7 +236,9 @@ RlAgent train_sac(const skills::Skill& skill, const SacConfig& c) {
                    c.env_steps, st.gradient_steps, alpha,
                    st.episode_returns.empty() ? std::nan("") : st.episode_returns.back());
     }
+    if (budget.due()) budget.checkpoint();
   }
+  budget.finish();
   st.final_exploration = alpha;
   st.train_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return RlAgent(std::move(m));

@@ -42,7 +42,9 @@ void validate(const SacConfig& config);
 
 /// Trains SAC on skill (its continuous actions; see ContinuousActions). Deterministic for a given
 /// config (seeded; threads = 1 gives bitwise-reproducible runs). Sets torch::manual_seed (global
-/// libtorch state) and the libtorch thread count for the run (restored afterwards).
-RlAgent train_sac(const skills::Skill& skill, const SacConfig& config);
+/// libtorch state) and the libtorch thread count for the run (restored afterwards). Training stops at
+/// config.env_steps or config.time_budget; with config.checkpoints the best checkpoint is returned and
+/// `callback` sees every one.
+RlAgent train_sac(const skills::Skill& skill, const SacConfig& config, const RlCheckpointCallback& callback = {});
 
 }  // namespace lsp::trainer

@@ -1,14 +1,25 @@
 #include "trainer/ttpi/metrics.hpp"
 
+#include <time.h>
+
 #include <algorithm>
 #include <chrono>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace lsp::trainer {
 namespace {
 
 int sign(double v) { return (v > 0.0) - (v < 0.0); }
+
+// The starts and the pair states of an evaluation, in this order from one stream.
+std::pair<tt::PointBatch, tt::PointBatch> evaluation_states(const tt::Grid& grid, const EvalConfig& c) {
+  std::mt19937_64 rng(c.seed);
+  tt::PointBatch starts = sample_states(grid, c.starts, c.start_fraction, rng);
+  tt::PointBatch pairs = sample_states(grid, 2 * c.pairs, c.pair_fraction, rng);
+  return {std::move(starts), std::move(pairs)};
+}
 
 }  // namespace
 
@@ -43,6 +54,17 @@ void validate(const EvalConfig& c) {
   if (!(c.pair_fraction > 0.0 && c.pair_fraction <= 1.0)) bad("pair_fraction", std::to_string(c.pair_fraction), "(0, 1]");
 }
 
+tt::PointBatch evaluation_pairs(const tt::Grid& grid, const EvalConfig& c) {
+  validate(c);
+  return evaluation_states(grid, c).second;
+}
+
+double process_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 double value_prediction(const Eigen::VectorXd& values, const Eigen::VectorXd& returns) {
   if (values.size() != returns.size() || values.size() % 2 != 0)
     throw std::invalid_argument("value_prediction: need equally many values and returns, an even number (got " +
@@ -58,9 +80,7 @@ double value_prediction(const Eigen::VectorXd& values, const Eigen::VectorXd& re
 EvalResult evaluate(const skills::Skill& skill, const policy::PolicyFunction& policy, const ValueFunction& value, const EvalConfig& c) {
   validate(c);
   const auto t0 = std::chrono::steady_clock::now();
-  std::mt19937_64 rng(c.seed);
-  const tt::PointBatch starts = sample_states(skill.state_grid(), c.starts, c.start_fraction, rng);
-  const tt::PointBatch pair_states = sample_states(skill.state_grid(), 2 * c.pairs, c.pair_fraction, rng);
+  const auto [starts, pair_states] = evaluation_states(skill.state_grid(), c);
   EvalResult out;
   out.starts = c.starts;
   out.pairs = c.pairs;

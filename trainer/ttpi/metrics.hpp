@@ -53,6 +53,13 @@ struct EvalResult {
 /// Throws std::invalid_argument naming the field, the bad value and the allowed range.
 void validate(const EvalConfig& config);
 
+/// The pair states evaluate() uses for config: rows (2p, 2p + 1) are pair p (drawn after the starts,
+/// from config.seed).
+tt::PointBatch evaluation_pairs(const tt::Grid& grid, const EvalConfig& config);
+
+/// CPU time of this process so far (all threads), s: a training cost a shared machine does not stretch.
+double process_cpu_seconds();
+
 /// Value prediction of V (over the skill's state grid, any positive scale) against returns Rc of the
 /// same states: pairs (2p, 2p + 1) of rows. values.size() == returns.size(), even.
 double value_prediction(const Eigen::VectorXd& values, const Eigen::VectorXd& returns);
