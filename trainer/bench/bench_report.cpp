@@ -1,4 +1,5 @@
 #include "trainer/bench/bench_report.hpp"
+#include "trainer/bench/svg_parts.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,16 +10,6 @@
 #include <stdexcept>
 
 namespace lsp::trainer::bench {
-namespace {
-
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-std::string csv_cell(const std::string& s) {
-  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
-  std::string q = "\"";
-  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return q + "\"";
-}
 
 std::string xml_escape(const std::string& s) {
   std::string out;
@@ -40,7 +31,6 @@ std::string num(double v) {
   return buf;
 }
 
-// A short tick / bar label: 3 significant digits.
 std::string label(double v) {
   if (!std::isfinite(v)) return "NA";
   char buf[32];
@@ -48,10 +38,33 @@ std::string label(double v) {
   return buf;
 }
 
-// Colour-blind-safe palette (Okabe–Ito).
 const char* colour(size_t i) {
   static const char* c[] = {"#0072B2", "#E69F00", "#009E73", "#CC79A7", "#56B4E9", "#D55E00", "#F0E442", "#000000"};
   return c[i % 8];
+}
+
+void write_text(const std::filesystem::path& file, const std::string& text) {
+  const std::filesystem::path tmp = file.string() + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    if (!f) throw std::runtime_error("cannot write '" + tmp.string() + "'");
+    f << text;
+    if (!f.flush()) throw std::runtime_error("cannot write '" + tmp.string() + "'");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, file, ec);
+  if (ec) throw std::runtime_error("cannot rename '" + tmp.string() + "' to '" + file.string() + "': " + ec.message());
+}
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+std::string csv_cell(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
 }
 
 constexpr double kWidth = 860, kPanel = 340, kLeft = 70, kRight = 200, kTop = 40, kBottom = 50;
@@ -167,19 +180,6 @@ void panel(const BarChart& c, double y0, std::ostream& o) {
   }
 }
 
-void write_text(const std::filesystem::path& file, const std::string& text) {
-  const std::filesystem::path tmp = file.string() + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw std::runtime_error("cannot write '" + tmp.string() + "'");
-    f << text;
-    if (!f.flush()) throw std::runtime_error("cannot write '" + tmp.string() + "'");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, file, ec);
-  if (ec) throw std::runtime_error("cannot rename '" + tmp.string() + "' to '" + file.string() + "': " + ec.message());
-}
-
 }  // namespace
 
 MeanStd mean_std(const std::vector<double>& values) {
@@ -241,23 +241,19 @@ void print_markdown(const Table& t, std::ostream& out) {
   out.flush();
 }
 
-void write_csv(const Table& t, const std::filesystem::path& file) {
-  std::ostringstream s;
-  for (size_t i = 0; i < t.columns.size(); ++i) s << (i ? "," : "") << csv_cell(t.columns[i]);
-  s << "\n";
-  for (const auto& r : t.rows) {
-    for (size_t i = 0; i < r.size(); ++i) s << (i ? "," : "") << csv_cell(r[i]);
-    s << "\n";
-  }
-  write_text(file, s.str());
+std::string csv_line(const std::vector<std::string>& cells) {
+  std::string s;
+  for (size_t i = 0; i < cells.size(); ++i) s += (i ? "," : "") + csv_cell(cells[i]);
+  return s + "\n";
 }
 
-Table read_csv(const std::filesystem::path& file) {
-  std::ifstream f(file, std::ios::binary);
-  if (!f) throw std::runtime_error("cannot read '" + file.string() + "'");
-  std::stringstream buf;
-  buf << f.rdbuf();
-  const std::string text = buf.str();
+void write_csv(const Table& t, const std::filesystem::path& file) {
+  std::string s = csv_line(t.columns);
+  for (const auto& r : t.rows) s += csv_line(r);
+  write_text(file, s);
+}
+
+Table parse_csv(const std::string& text, const std::string& name) {
   std::vector<std::vector<std::string>> lines;
   std::vector<std::string> row;
   std::string cell;
@@ -279,18 +275,26 @@ Table read_csv(const std::filesystem::path& file) {
       cell += c, any = true;
     }
   }
-  if (quoted) throw std::runtime_error("'" + file.string() + "': unterminated quoted cell");
+  if (quoted) throw std::runtime_error("'" + name + "': unterminated quoted cell");
   if (any) row.push_back(cell), lines.push_back(std::move(row));
-  if (lines.empty()) throw std::runtime_error("'" + file.string() + "': empty CSV (no header)");
+  if (lines.empty()) throw std::runtime_error("'" + name + "': empty CSV (no header)");
   Table t;
   t.columns = lines.front();
   for (size_t i = 1; i < lines.size(); ++i) {
     if (lines[i].size() != t.columns.size())
-      throw std::runtime_error("'" + file.string() + "' line " + std::to_string(i + 1) + ": " + std::to_string(lines[i].size()) +
-                               " cells for " + std::to_string(t.columns.size()) + " columns");
+      throw std::runtime_error("'" + name + "' line " + std::to_string(i + 1) + ": " + std::to_string(lines[i].size()) + " cells for " +
+                               std::to_string(t.columns.size()) + " columns");
     t.rows.push_back(lines[i]);
   }
   return t;
+}
+
+Table read_csv(const std::filesystem::path& file) {
+  std::ifstream f(file, std::ios::binary);
+  if (!f) throw std::runtime_error("cannot read '" + file.string() + "'");
+  std::stringstream buf;
+  buf << f.rdbuf();
+  return parse_csv(buf.str(), file.string());
 }
 
 void write_svg(const std::vector<BarChart>& charts, const std::filesystem::path& file) {

@@ -41,6 +41,10 @@ void print_markdown(const Table& table, std::ostream& out);
 void write_csv(const Table& table, const std::filesystem::path& file);
 /// Reads a CSV file that write_csv wrote (header row first). Throws std::runtime_error naming the file.
 Table read_csv(const std::filesystem::path& file);
+/// One CSV line of cells (quoted as write_csv does), with its newline.
+std::string csv_line(const std::vector<std::string>& cells);
+/// Parses CSV text as read_csv does; `name` (a file name) goes into the error messages.
+Table parse_csv(const std::string& text, const std::string& name);
 
 /// One series of a grouped bar chart: a value (and optional error bar, same length or empty) per group.
 struct BarSeries {
