@@ -123,25 +123,36 @@ TEST_CASE("lsp-bench skills, optimizers, planners and daemon run end to end on a
 
 
   {
-    // Table I: two skills; trains the tiny TTPI models into the store (pick/place share one).
-    const Run r = run_bench("skills --profile tiny --store " + store.string() + " --skills pivot pull --starts 16 --pairs 16 --csv " +
-                                (dir.path() / "skills.csv").string() + " --svg " + (dir.path() / "skills.svg").string(),
+    // Table I: two skills, one seed, the tiny budget, as a batch in a results folder.
+    const Run r = run_bench("skills --budget tiny --seeds 1 --skills pivot pull --starts 16 --pairs 16 --curve-starts 4 --curve-pairs 4 "
+                            "--checkpoints 2 --reference-horizon 40 --out " + (dir.path() / "table1").string() + " --csv " +
+                                (dir.path() / "skills.csv").string() + " --svg " + (dir.path() / "skills.svg").string() + " --svg-dir " +
+                                (dir.path() / "curves").string(),
                             dir.path());
     INFO(r.err);
     REQUIRE(r.code == 0);
-    CHECK(r.out.find("Table I") != std::string::npos);
+    CHECK(r.out.find("Table I — budget tiny") != std::string::npos);
     const Table t = read_csv(dir.path() / "skills.csv");
-    CHECK(t.columns == std::vector<std::string>{"skill", "method", "profile", "source", "success_rate", "value_prediction", "train_minutes",
-                                                "eval_seconds", "mean_return", "starts", "pairs", "horizon_steps", "eval_seed"});
-    const bool rl = r.out.find("not built") == std::string::npos;
-    CHECK(t.rows.size() == (rl ? 6u : 2u));
-    check_numbers(t, {"success_rate", "value_prediction", "train_minutes", "eval_seconds", "mean_return", "starts", "pairs", "horizon_steps"});
+    CHECK(t.columns == std::vector<std::string>{"budget", "skill", "method", "seeds", "success_mean", "success_std", "success_min",
+                                                "value_prediction_mean", "value_prediction_std", "value_prediction_min", "vp_reference_mean",
+                                                "vp_reference_std", "vp_reference_min", "train_seconds_mean", "budget_seconds_mean",
+                                                "transitions_mean", "paper_success", "paper_value_prediction", "paper_minutes"});
+    CHECK(t.rows.size() == 6u);  // 2 skills x 3 methods (rows without results say seeds = 0)
+    const bool rl = r.err.find("not built") == std::string::npos;
     for (const auto& row : t.rows) {
-      CHECK(row[9] == "16");
+      INFO(row[1] << " " << row[2]);
+      const bool ran = row[2] == "ttpi" || rl;
+      CHECK(row[3] == (ran ? "1" : "0"));
+      if (!ran) continue;
+      check_numbers(Table{{"s", "v", "w"}, {{row[4], row[7], row[10]}}}, {"s", "v", "w"});
       CHECK(std::stod(row[4]) >= 0.0);
       CHECK(std::stod(row[4]) <= 1.0);
+      CHECK(std::stod(row[10]) >= 0.0);
+      CHECK(std::stod(row[10]) <= 1.0);
     }
     CHECK(well_formed_svg(dir.path() / "skills.svg"));
+    CHECK(well_formed_svg(dir.path() / "curves" / "table1_tiny_pivot.svg"));
+    CHECK(well_formed_svg(dir.path() / "curves" / "table1_tiny_pull.svg"));
   }
   {
     // Table II: one initialisation per domain with small optimiser budgets; trains the missing skills (tiny).
