@@ -151,7 +151,7 @@ std::vector<batch::Job> make_jobs(const BatchRequest& r) {
     auto label = [&](const std::string& skill, const std::string& m, int seed) { return bn + " " + skill + " " + m + " seed " + std::to_string(seed); };
     // A twin's jobs are copies of the earlier skill's.
     auto shared = [&](std::size_t i, const std::string& own_id, const std::string& twin_id, const std::string& m, int seed) {
-      batch::Job j{own_id, "table1-share", common_spec(r, b, r.skills[i], m, seed), {twin_id}, 0.01,
+      batch::Job j{own_id, "table1-share", common_spec(r, b, r.skills[i], m, seed), {twin_id}, 0.0,
                    label(r.skills[i], m, seed) + " (same as " + twins[i] + ")"};
       j.spec["twin"] = twin_id;
       j.spec["twin_skill"] = twins[i];
