@@ -90,6 +90,16 @@ void check_critic(const lsp::trainer::RlAgent& agent) {
 // the spread from network initialisation.
 bool closes_half_the_gap(double r, double r0, double r_best) { return r >= r0 + 0.5 * (r_best - r0); }
 
+/// Two agents act and value the evaluation starts bit for bit alike.
+void check_same_networks(const lsp::trainer::RlAgent& a, const lsp::trainer::RlAgent& b) {
+  const PointBatch x = eval_starts();
+  PointBatch ua, ub;
+  a.act(x, ua);
+  b.act(x, ub);
+  CHECK(ua == ub);
+  CHECK(a.value(x) == b.value(x));
+}
+
 }  // namespace
 
 TEST_CASE("ContinuousActions exposes the continuous push actions and keeps the face", "[rl]") {
@@ -219,12 +229,7 @@ TEST_CASE("SAC runs are reproducible for a seed", "[rl]") {
   const lsp::trainer::RlAgent a = lsp::trainer::train_sac(skill, c);
   CHECK(omp_get_max_threads() == omp_threads);  // the libtorch thread setting does not leak out
   const lsp::trainer::RlAgent b = lsp::trainer::train_sac(skill, c);
-  const PointBatch x = eval_starts();
-  PointBatch ua, ub;
-  a.act(x, ua);
-  b.act(x, ub);
-  CHECK(ua == ub);
-  CHECK(a.value(x) == b.value(x));
+  check_same_networks(a, b);
 }
 
 TEST_CASE("Checkpoints: every one is seen, the best by validation success is returned", "[rl]") {
@@ -300,12 +305,7 @@ TEST_CASE("save_agent / load_agent round-trip the networks", "[rl]") {
   lsp::test::TempDir dir;
   lsp::trainer::save_agent(a, dir / "ppo.pt");
   const lsp::trainer::RlAgent b = lsp::trainer::load_agent(skill, lsp::trainer::RlAgent::Kind::ppo, c.hidden, c.reward_scale, dir / "ppo.pt");
-  const PointBatch x = eval_starts();
-  PointBatch ua, ub;
-  a.act(x, ua);
-  b.act(x, ub);
-  CHECK(ua == ub);
-  CHECK(a.value(x) == b.value(x));
+  check_same_networks(a, b);
   CHECK_THROWS_WITH(lsp::trainer::load_agent(skill, lsp::trainer::RlAgent::Kind::sac, c.hidden, c.reward_scale, dir / "ppo.pt"),
                     Catch::Contains("not a SAC agent"));
 }
