@@ -129,6 +129,26 @@ std::vector<Bound> reach_bounds(const DomainGeometry& g, const Target& t) {
   return out;
 }
 
+// The target coordinates the nearest configuration reached misses: the largest differences, as few
+// as must all be closed for the final error to drop below the threshold.
+std::vector<Bound> nearest_bounds(const Eigen::VectorXd& reached, const Target& t, double threshold) {
+  std::vector<Bound> all;
+  double e2 = 0.0;
+  for (int c : t.scored) {
+    const double diff = is_angle(c) ? angle_diff(t.value(c), reached(c)) : t.value(c) - reached(c);
+    e2 += diff * diff;
+    all.push_back({"nearest", "target." + coord_name(c), t.value(c), reached(c), reached(c), std::abs(diff)});
+  }
+  std::stable_sort(all.begin(), all.end(), [](const Bound& a, const Bound& b) { return a.by > b.by; });
+  std::vector<Bound> out;
+  for (const auto& b : all) {
+    if (e2 < threshold * threshold) break;
+    out.push_back(b);
+    e2 -= b.by * b.by;
+  }
+  return out;
+}
+
 }  // namespace
 
 nlohmann::json explain_plan(const PlanningDomain& d, const SkillLibrary& lib, const PlanQuery& q, const PlanResult& r, double threshold,
@@ -162,8 +182,11 @@ nlohmann::json explain_plan(const PlanningDomain& d, const SkillLibrary& lib, co
     if (ev.violation <= tolerance && !ev.subgoals.empty() && (!nearest || ev.final_error < nearest->evaluation.final_error)) nearest = f.report;
   }
   const std::vector<Bound> reach = reach_bounds(d.geometry, q.target);
+  const std::vector<Bound> missed =
+      nearest && r.solutions.empty() ? nearest_bounds(nearest->evaluation.subgoals.back(), q.target, threshold) : std::vector<Bound>{};
   nlohmann::json target_bounds = nlohmann::json::array();
   for (const auto& b : reach) target_bounds.push_back(to_json(b));
+  for (const auto& b : missed) target_bounds.push_back(to_json(b));
 
   const std::string status = r.stats.status;
   std::string summary;
@@ -179,6 +202,9 @@ nlohmann::json explain_plan(const PlanningDomain& d, const SkillLibrary& lib, co
   } else {
     const Family& f = fams.front();
     summary = fmt::format("No plan: the closest of {} skeleton families, {}, {}.", fams.size(), join(f.report->skeleton, "-"), f.reason);
+    std::vector<std::string> gaps;
+    for (const auto& b : missed) gaps.push_back(fmt::format("{} by {:.3f} ({:.3f} reached, {:.3f} asked)", b.what, b.by, b.lo, b.value));
+    if (!gaps.empty()) summary += " The nearest configuration reached misses " + join(gaps, ", ") + ".";
     if (status == "timeout") summary += " The search ran out of time before it could try more.";
   }
 

@@ -8,7 +8,10 @@
 // JSON: {summary, status, families: [{skeleton, outcome: reached|missed|screened, reason, final_error,
 //   violation, bounds: [{kind, what, value, lo, hi, by}]}], target_bounds: [...], best_final_error,
 //   nearest: {object, end_effector[, tool]} | null, nearest_skeleton, error_threshold}.
-// A bound's `by` is how far `value` lies outside [lo, hi] (0: on the edge, binding).
+// A bound's `by` is how far `value` lies outside [lo, hi] (0: on the edge, binding); its kind is
+// skill_box, switch_constraint, fixed_coordinate, reach (a target position beyond the robot's reach) or
+// nearest (without solutions: the target coordinates the nearest configuration reached misses, the
+// largest first, as many as must be closed to get below the threshold; lo = hi = the value reached).
 
 #include <nlohmann/json.hpp>
 

@@ -185,7 +185,8 @@ class SymbolicStart:
 class Bound:
     """A number against the range a model allows. kind: "skill_box" (a skill state axis against its
     trained box), "switch_constraint" (value = the violation), "fixed_coordinate" (a final coordinate
-    no subgoal moves; lo = hi = the target's) or "reach" (a target's distance from the robot base);
+    no subgoal moves; lo = hi = the target's), "reach" (a target's distance from the robot base) or
+    "nearest" (a target coordinate the nearest configuration reached misses; lo = hi = the value reached);
     `what` names it, `by` is how far value lies outside [lo, hi] (0: on the edge)."""
 
     kind: str

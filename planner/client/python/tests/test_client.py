@@ -194,6 +194,11 @@ def test_why_no_plan_npm_beyond_the_pull_box(client: Client) -> None:
     assert "pull_center" in e.summary and "pull state y" in e.summary
     assert e.best_final_error is not None and e.best_final_error > 0.05
     assert e.nearest is not None and e.nearest.object.y > -0.3 + 0.05  # the nearest reached stays inside the box
+    # The coordinate it misses, and by how much: y, by the distance from the nearest reached.
+    gap = [b for b in e.target_bounds if b.kind == "nearest"]
+    assert gap and gap[0].what == "target.object.y"
+    assert gap[0].by == pytest.approx(e.nearest.object.y + 0.3, abs=1e-9)
+    assert "misses target.object.y by" in e.summary
 
 
 def test_why_no_plan_pm_beyond_reach(client: Client) -> None:
