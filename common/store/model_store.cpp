@@ -9,7 +9,10 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
+#include <cctype>
 #include <cstring>
+#include <fstream>
+#include <optional>
 #include <system_error>
 #include <limits>
 #include <mutex>
@@ -671,6 +674,84 @@ Model load_skill(const fs::path& dir, const std::string& skill, const std::vecto
   Model m = load_model(file, required_tensors);
   if (m.skill != skill) throw StoreError("model file " + quoted(file) + " holds skill '" + m.skill + "', expected '" + skill + "'");
   return m;
+}
+
+namespace {
+
+// The pid of a store temp file name `<skill>.h5.tmp.<pid>.<hex>`, or -1 for any other name.
+long temp_file_pid(const std::string& name) {
+  const std::string marker = ".h5.tmp.";
+  const std::size_t at = name.find(marker);
+  if (at == std::string::npos || !is_valid_skill_name(name.substr(0, at))) return -1;
+  const std::string rest = name.substr(at + marker.size());
+  const std::size_t dot = rest.find('.');
+  if (dot == std::string::npos || dot == 0 || dot > 9 || dot + 1 >= rest.size()) return -1;
+  long pid = 0;
+  for (std::size_t i = 0; i < dot; ++i) {
+    if (rest[i] < '0' || rest[i] > '9') return -1;
+    pid = pid * 10 + (rest[i] - '0');
+  }
+  for (std::size_t i = dot + 1; i < rest.size(); ++i)
+    if (!std::isxdigit(static_cast<unsigned char>(rest[i]))) return -1;
+  return pid > 0 ? pid : -1;
+}
+
+// When the process `pid` started, in seconds since the epoch (from /proc: its start in clock ticks
+// after boot, and the boot time); nullopt when no such process runs.
+std::optional<double> process_start_time(long pid) {
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  std::string text;
+  if (!stat || !std::getline(stat, text)) return std::nullopt;
+  // Field 2 (the command) is parenthesised and may hold spaces: count fields after its last ')'.
+  const std::size_t close = text.rfind(')');
+  if (close == std::string::npos) return std::nullopt;
+  std::istringstream fields(text.substr(close + 1));
+  std::string field;
+  unsigned long long start_ticks = 0;
+  for (int index = 3; fields >> field; ++index) {
+    if (index == 22) {
+      start_ticks = std::strtoull(field.c_str(), nullptr, 10);
+      break;
+    }
+  }
+  std::ifstream proc_stat("/proc/stat");
+  double boot = 0.0;
+  for (std::string key; proc_stat >> key;) {
+    if (key == "btime") {
+      proc_stat >> boot;
+      break;
+    }
+  }
+  const long ticks = ::sysconf(_SC_CLK_TCK);
+  return boot + static_cast<double>(start_ticks) / static_cast<double>(ticks > 0 ? ticks : 100);
+}
+
+}  // namespace
+
+std::vector<fs::path> remove_stale_temp_files(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw StoreError("model store directory " + quoted(dir) + " does not exist or is not a directory");
+  std::vector<fs::path> removed;
+  fs::directory_iterator it(dir, ec);
+  for (; !ec && it != fs::directory_iterator(); it.increment(ec)) {
+    const long pid = temp_file_pid(it->path().filename().string());
+    if (pid < 0) continue;
+    struct stat st {};
+    if (::lstat(it->path().c_str(), &st) != 0 || !S_ISREG(st.st_mode)) continue;
+    const double written = static_cast<double>(st.st_mtim.tv_sec) + 1e-9 * static_cast<double>(st.st_mtim.tv_nsec);
+    const std::optional<double> started = process_start_time(pid);
+    // The boot time has whole-second resolution: a process counts as younger than the file only
+    // when it started more than 2 s after the last write.
+    const bool stale = !started || *started > written + 2.0;
+    if (!stale) continue;
+    std::error_code rm;
+    if (fs::remove(it->path(), rm)) {
+      spdlog::info("model store: removed {} left by a writer that is gone (pid {})", quoted(it->path()), pid);
+      removed.push_back(it->path());
+    }
+  }
+  if (ec) throw StoreError("cannot list model store directory " + quoted(dir) + ": " + ec.message());
+  return removed;
 }
 
 std::vector<std::string> list_models(const fs::path& dir) {

@@ -91,6 +91,14 @@ Model load_model(const std::filesystem::path& file, const std::vector<std::strin
 Model load_skill(const std::filesystem::path& dir, const std::string& skill,
                  const std::vector<std::string>& required_tensors = {});
 
+/// Removes the temp files `<skill>.h5.tmp.<pid>.<hex>` in dir that no writer can still be using: their
+/// pid is not running, or the process that now has that pid started after the file was last written
+/// (the pid was reused). A writer killed by a signal that cannot be caught (SIGKILL, power loss)
+/// leaves its temp file behind; call this when opening a store for writing. Files of live writers and
+/// every other file are left alone. Returns the removed paths. Throws StoreError if dir is not a
+/// directory.
+std::vector<std::filesystem::path> remove_stale_temp_files(const std::filesystem::path& dir);
+
 /// Sorted skill names of the regular files `<skill>.h5` in dir with a valid skill name (temp files and
 /// other names are skipped; contents are not opened). Throws StoreError if dir is not a directory.
 std::vector<std::string> list_models(const std::filesystem::path& dir);

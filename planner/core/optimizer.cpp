@@ -82,14 +82,28 @@ CemRun::CemRun(BatchObjective& f, const CemConfig& cfg, std::mt19937_64 rng, con
   if (gaussian_) mu_ = *mu0, sigma_ = *sigma0;
 }
 
+void CemRun::set_population(int n) {
+  n_ = n;
+  ne_ = std::max(1, static_cast<int>(std::ceil(cfg_.elite_fraction * n_)));
+  z_.conservativeResize(n_, nv_);
+  J_.conservativeResize(n_);
+  order_.resize(n_);
+}
+
+void CemRun::enter_convergence_phase() {
+  converging_ = true;
+  if (cfg_.converge_population > 0 && cfg_.converge_population < n_) set_population(cfg_.converge_population);
+}
+
 const OptimizerResult& CemRun::run(const Enough& enough) {
   const auto t0 = Clock::now();
   const auto& vars = f_->variables();
   std::normal_distribution<double> normal(0.0, 1.0);
   std::uniform_real_distribution<double> u01(0.0, 1.0);
+  if (paused_ && !converging_ && !finished_) enter_convergence_phase();
   bool paused = false;
   while (!finished_ && !paused) {
-    for (int p = 0; p < n_; ++p) {
+    for (int p = kept_; p < n_; ++p) {
       if (!gaussian_) {
         sample_uniform(vars, z_, p, rng_);
         continue;
@@ -110,8 +124,13 @@ const OptimizerResult& CemRun::run(const Enough& enough) {
       }
     }
     // A variable-free skeleton still has one objective value (rows are identical).
-    f_->evaluate(z_, J_);
-    res_.evaluations += n_;
+    if (kept_ == 0) {
+      f_->evaluate(z_, J_);
+    } else {
+      const tt::PointBatch fresh = z_.bottomRows(n_ - kept_);
+      f_->evaluate(fresh, J_.tail(n_ - kept_));
+    }
+    res_.evaluations += n_ - kept_;
     const int h = res_.iterations++;
     std::iota(order_.begin(), order_.end(), 0);
     // Ties broken by index so that results do not depend on the sort implementation.
@@ -146,6 +165,15 @@ const OptimizerResult& CemRun::run(const Enough& enough) {
       }
     }
     gaussian_ = true;
+    if (converging_ && cfg_.converge_keep_elites && ne_ < n_) {
+      // The elites move to the front, in rank order; the rest of the next generation is sampled.
+      tt::PointBatch elites(ne_, nv_);
+      Eigen::VectorXd elite_j(ne_);
+      for (int e = 0; e < ne_; ++e) elites.row(e) = z_.row(order_[e]), elite_j(e) = J_(order_[e]);
+      z_.topRows(ne_) = elites;
+      J_.head(ne_) = elite_j;
+      kept_ = ne_;
+    }
     if (h > 0 && res_.objective - before < cfg_.tolerance) {
       if (++flat_ >= cfg_.patience) finished_ = true;
     } else {
@@ -153,6 +181,7 @@ const OptimizerResult& CemRun::run(const Enough& enough) {
     }
     if (res_.iterations >= cfg_.max_iterations) finished_ = true;
   }
+  paused_ = paused_ || paused;
   res_.seconds += since(t0);
   return res_;
 }
@@ -163,6 +192,9 @@ CemMd::CemMd(CemConfig config) : config_(config) {
     throw std::invalid_argument("cem-md.elite_fraction: must be in (0, 1], got " + std::to_string(config_.elite_fraction));
   if (config_.max_iterations < 1) throw std::invalid_argument("cem-md.max_iterations: must be >= 1");
   if (config_.patience < 1) throw std::invalid_argument("cem-md.patience: must be >= 1");
+  if (config_.converge_population < 0 || config_.converge_population > config_.population)
+    throw std::invalid_argument("cem-md.converge_population: " + std::to_string(config_.converge_population) + " is outside [0, " +
+                                std::to_string(config_.population) + "] (the population)");
 }
 
 OptimizerResult CemMd::optimize(BatchObjective& f, std::uint64_t seed) const { return CemRun(f, config_, std::mt19937_64(seed)).run(); }
@@ -314,6 +346,12 @@ std::unique_ptr<Optimizer> make_optimizer(const std::string& name, const nlohman
     field(o, name, "tolerance", c.tolerance, 0, 1e300);
     field(o, name, "patience", c.patience, 1, 1e6);
     field(o, name, "min_std_fraction", c.min_std_fraction, 0, 0.999);
+    field(o, name, "converge_population", c.converge_population, 0, c.population);
+    if (o.contains("converge_keep_elites")) {
+      if (!o["converge_keep_elites"].is_boolean())
+        throw std::invalid_argument(name + ".converge_keep_elites: expected true or false, got " + o["converge_keep_elites"].dump());
+      c.converge_keep_elites = o["converge_keep_elites"].get<bool>();
+    }
     return std::make_unique<CemMd>(c);
   }
   if (name == "shooting") {

@@ -54,6 +54,13 @@ struct CemConfig {
   int patience = 5;
   /// Floor of the Gaussian standard deviation as a fraction of the variable's range; [0, 1).
   double min_std_fraction = 1e-4;
+  /// The convergence phase of a run that paused (CemRun: its best sample reached what the caller
+  /// needed) and is resumed: the population per generation from then on; 0 keeps `population`;
+  /// [0, population]. The distribution is already narrow there, so far fewer samples refine it.
+  int converge_population = 0;
+  /// In the convergence phase, each generation keeps the previous generation's elites (their
+  /// objective is known) and samples and evaluates only the rest of the population.
+  bool converge_keep_elites = false;
 };
 
 /// CEM-MD (paper Alg. 1): a diagonal Gaussian over the continuous variables (independent per
@@ -75,9 +82,11 @@ class CemMd final : public Optimizer {
 
 /// One CEM-MD run (Alg. 1) that can pause and resume: run() iterates until the run converges (the
 /// early stop of CemConfig) or reaches max_iterations, or until `enough` accepts a new best sample;
-/// calling run() again continues. Pausing does not change the run: resumed to the end, it gives
-/// exactly CemMd::optimize's result (same samples, same random stream). The planner uses the pause
-/// to report a skeleton as solved as soon as a good enough subgoal is found, and resumes it later.
+/// calling run() again continues. Without a convergence phase (CemConfig::converge_population 0,
+/// converge_keep_elites false) pausing does not change the run: resumed to the end, it gives exactly
+/// CemMd::optimize's result (same samples, same random stream); with one, the generations after the
+/// first pause use it. The planner uses the pause to report a skeleton as solved as soon as a good
+/// enough subgoal is found, and resumes it later.
 class CemRun {
  public:
   /// Called with the best decision vector whenever it improves; true pauses the run.
@@ -92,6 +101,11 @@ class CemRun {
   const OptimizerResult& result() const { return res_; }
 
  private:
+  // Population n and its elite count; keeps the distribution.
+  void set_population(int n);
+  // The convergence phase, once, when run() is called after a pause.
+  void enter_convergence_phase();
+
   BatchObjective* f_;
   CemConfig cfg_;
   std::mt19937_64 rng_;
@@ -103,6 +117,9 @@ class CemRun {
   Eigen::VectorXd mu_, sigma_;
   std::vector<std::vector<double>> prob_;
   bool gaussian_ = false, finished_ = false;
+  bool paused_ = false, converging_ = false;
+  // Rows [0, kept_) of z_ / J_ hold the previous generation's elites (convergence phase).
+  int kept_ = 0;
   int flat_ = 0;
 };
 

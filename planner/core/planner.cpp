@@ -52,13 +52,16 @@ struct CacheEntry {
   /// with its objective; finish() resumes it to convergence.
   std::unique_ptr<SkeletonObjective> objective;
   std::unique_ptr<CemRun> run;
+  /// Reported to PlannerConfig::on_progress as a new solution.
+  bool announced = false;
 };
 
 // Optimises skeletons once each; remembers the result.
 class SkeletonCache {
  public:
-  SkeletonCache(const PlanningDomain& d, const SkillLibrary& lib, const PlanQuery& q, const PlannerConfig& c, ObjectiveConfig oc)
-      : domain_(d), library_(lib), query_(q), config_(c), objective_config_(oc),
+  SkeletonCache(const PlanningDomain& d, const SkillLibrary& lib, const PlanQuery& q, const PlannerConfig& c, ObjectiveConfig oc,
+                Clock::time_point t0)
+      : domain_(d), library_(lib), query_(q), config_(c), objective_config_(oc), t0_(t0),
         optimizer_(make_optimizer(q.optimizer, c.optimizer_options)),
         threshold_(c.error_threshold > 0 ? c.error_threshold : d.geometry.success_error) {
     cem_ = dynamic_cast<const CemMd*>(optimizer_.get());
@@ -104,6 +107,14 @@ class SkeletonCache {
     return cache_.emplace(ops, std::move(e)).first->second;
   }
 
+  /// Tells the progress callback (once per skeleton) that this cached skeleton reached the target.
+  void announce(const std::vector<int>& ops) {
+    CacheEntry& e = cache_.at(ops);
+    if (!config_.on_progress || !e.reached || e.announced) return;
+    e.announced = true;
+    config_.on_progress(ProgressEvent::solution, e.solution, ms_since(t0_));
+  }
+
   /// The skeleton's solution with its optimisation finished: a paused run is resumed to convergence
   /// (unless the search timed out), and its result replaces the first one when it still reaches the
   /// target (it has the higher objective: the run keeps the best sample seen).
@@ -111,7 +122,18 @@ class SkeletonCache {
     CacheEntry& e = cache_.at(ops);
     if (e.run && query_.converge && !term.timed_out()) {
       const double before = e.run->result().seconds;
-      const OptimizerResult& r = e.run->run();
+      // Called on each improvement of the run's best: reports it when it reaches the target, and
+      // pauses the run for good once the deadline or the stop callback says so (the best so far is kept).
+      const CemRun::Enough improved = [&](const Eigen::VectorXd& z) {
+        if (config_.on_progress) {
+          Solution now = e.solution;
+          now.z = z;
+          now.evaluation = e.objective->details(z);
+          if (reaches(now.evaluation, threshold_)) config_.on_progress(ProgressEvent::improved, now, ms_since(t0_));
+        }
+        return term.timed_out();
+      };
+      const OptimizerResult& r = e.run->run(improved);
       add_times(r, before);
       Evaluation ev = e.objective->details(r.z);
       spdlog::debug("skeleton {}: resumed to error {:.4f}, J {:.3f}, {} generations, {:.1f} ms", join(e.solution.skeleton), ev.final_error,
@@ -157,6 +179,7 @@ class SkeletonCache {
   const PlanQuery& query_;
   const PlannerConfig& config_;
   ObjectiveConfig objective_config_;
+  Clock::time_point t0_;
   std::unique_ptr<Optimizer> optimizer_;
   const CemMd* cem_ = nullptr;
   double threshold_;
@@ -187,6 +210,7 @@ PlanResult plan_lsp(const PlanningDomain& d, const PlanQuery& q, const PlannerCo
       res.stats.first_solution_ms = ms_since(t0);
       res.stats.first_solution_cpu_ms = thread_cpu_ms() - cpu0;
     }
+    if (reached) cache.announce(ops);
     return reached;
   };
   Mcts mcts(d.task, q.symbolic_init, eval, c.mcts, q.seed);
@@ -229,6 +253,7 @@ PlanResult plan_stap(const PlanningDomain& d, const PlanQuery& q, const PlannerC
           res.stats.first_solution_ms = ms_since(t0);
           res.stats.first_solution_cpu_ms = thread_cpu_ms() - cpu0;
         }
+        cache.announce(it.ops);
         add_distinct(res.solutions, cache.finish(it.ops, term));
         if (++found >= term.solutions) {
           res.stats.status = "solved";
@@ -311,7 +336,7 @@ PlanResult plan(const PlanningDomain& domain, const SkillLibrary& library, const
   ObjectiveConfig oc;
   oc.lambda = q.lambda;
   if (q.mode == PlanMode::stap) oc.path_cost = ObjectiveConfig::PathCost::euclidean;
-  SkeletonCache cache(domain, library, q, config, oc);
+  SkeletonCache cache(domain, library, q, config, oc, t0);
   PlanResult res = q.mode == PlanMode::stap ? plan_stap(domain, q, config, cache, t0, cpu0, term) : plan_lsp(domain, q, config, cache, t0, cpu0, term);
   sort_solutions(res.solutions);
   res.stats.optimizer_calls = cache.calls();

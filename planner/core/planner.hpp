@@ -82,6 +82,15 @@ struct PlanQuery {
   bool converge = true;
 };
 
+struct Solution;
+
+/// What a progress callback is told about: a skeleton reached the target for the first time (its
+/// first subgoals), or a solution's objective improved while its optimisation went on.
+enum class ProgressEvent { solution, improved };
+/// Called on the planning thread, in order, with the solution as it is now and the ms since the plan
+/// began. Only solutions that reach the target are reported.
+using ProgressCallback = std::function<void(ProgressEvent event, const Solution& solution, double elapsed_ms)>;
+
 struct PlannerConfig {
   MctsConfig mcts;
   /// Final error under which the target counts as reached; <= 0 means the domain's success_error.
@@ -111,6 +120,9 @@ struct PlannerConfig {
   /// Polled between search steps and before each optimiser run: true stops the search as a timeout
   /// (the daemon passes its request's cancellation); empty = never. Must be thread-safe if shared.
   std::function<bool()> stop;
+  /// Anytime results: told of each new solution and each improvement of one (see ProgressEvent);
+  /// empty = nobody listens, and nothing is computed for it.
+  ProgressCallback on_progress;
 };
 
 struct Solution {

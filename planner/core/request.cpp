@@ -90,11 +90,11 @@ ParsedRequest parse_plan_request(const nlohmann::json& j, const std::map<std::st
   if (!j.is_object()) throw RequestError("params", "expected a JSON object");
   static const std::set<std::string> known{"domain", "initial", "target", "symbolic_init", "symbolic_goal", "mode", "solutions",
                                            "max_iterations", "seed", "deadline_ms", "optimizer", "lambda", "verify", "converge",
-                                           "explain"};
+                                           "explain", "progress"};
   for (const auto& [k, v] : j.items())
     if (!known.count(k))
       throw RequestError(k, "unknown field; allowed: domain, initial, target, symbolic_init, symbolic_goal, mode, solutions, "
-                            "max_iterations, seed, deadline_ms, optimizer, lambda, verify, converge, explain");
+                            "max_iterations, seed, deadline_ms, optimizer, lambda, verify, converge, explain, progress");
   if (!j.contains("domain") || !j["domain"].is_string()) throw RequestError("domain", "missing or not a string");
   const std::string dn = j["domain"].get<std::string>();
   const auto dit = domains.find(dn);
@@ -181,6 +181,10 @@ ParsedRequest parse_plan_request(const nlohmann::json& j, const std::map<std::st
   if (j.contains("verify")) {
     if (!j["verify"].is_boolean()) throw RequestError("verify", "expected true or false, got " + j["verify"].dump());
     r.verify = j["verify"].get<bool>();
+  }
+  if (j.contains("progress")) {
+    if (!j["progress"].is_boolean()) throw RequestError("progress", "expected true or false, got " + j["progress"].dump());
+    r.progress = j["progress"].get<bool>();
   }
   return r;
 }

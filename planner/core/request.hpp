@@ -9,6 +9,7 @@
 //   optimizer cem-md | shooting | ttgo = cem-md; lambda >= 0 = 100; verify (bool) = false;
 //   converge (bool) = true: false returns the first subgoals within 0.01 of the target (PlanQuery::converge);
 //   explain (bool) = false: add "explanation" (explanation.hpp) even when solutions were found.
+//   progress (bool) = false: report each new solution and each improvement as it happens (serve_plan).
 // Poses are (x, y, z, roll, pitch, yaw) in m and rad, the tool (x, y, yaw).
 // Result: {solutions: [{skeleton, actions, subgoals: [{object, end_effector, tool}], values,
 //   objective, final_error, violation, verified}], stats: {iterations, optimizer_calls, screened,
@@ -35,6 +36,19 @@ class RequestError : public std::invalid_argument {
   std::string field_;
 };
 
+/// A request that is fine but cannot be served by what is loaded (a skill of the domain has no model
+/// in the store): the server's state, not the caller's mistake.
+class Unavailable : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// The caller's stop callback fired before the work was done; there is no partial result.
+class Interrupted : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 /// A parsed, validated request: the domain it names and the query.
 struct ParsedRequest {
   const PlanningDomain* domain = nullptr;
@@ -45,6 +59,7 @@ struct ParsedRequest {
   /// `initial`: start_facts), "problem" (problem.pddl's :init).
   std::string symbolic_source = "problem";
   std::vector<StartFact> start_facts;
+  bool progress = false;
 };
 
 /// Validates and converts a request. Throws RequestError naming the field: unknown field or domain,

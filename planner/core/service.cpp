@@ -9,12 +9,21 @@
 namespace lsp::planner {
 namespace {
 
-// The missing skills of a domain, "" when all are loaded.
-std::string missing_skills(const DomainGeometry& g, const SkillLibrary& lib) {
-  std::string m;
+std::vector<std::string> missing_of(const DomainGeometry& g, const SkillLibrary& lib) {
+  std::vector<std::string> m;
   for (const auto& s : required_skills(g))
-    if (!lib.count(s)) m += (m.empty() ? "" : ", ") + s;
+    if (!lib.count(s)) m.push_back(s);
   return m;
+}
+
+// Throws Unavailable when a skill of the domain has no model: the daemon's store, not the request.
+void require_skills(const DomainGeometry& g, const SkillLibrary& lib) {
+  const std::vector<std::string> missing = missing_of(g, lib);
+  if (missing.empty()) return;
+  std::string names;
+  for (const auto& s : missing) names += (names.empty() ? "" : ", ") + s;
+  throw Unavailable("domain '" + g.domain + "' cannot be planned in: the loaded store has no model for skill(s) " + names +
+                    " (train them into the store, then reload)");
 }
 
 ExecutorMap executors(const PlanService& s) { return executors_from(s.models); }
@@ -31,6 +40,19 @@ nlohmann::json verification_json(const Verification& v) {
   return {{"steps", steps}, {"final_error", v.final_error}, {"verified", v.verified}};
 }
 
+nlohmann::json z_json(const Eigen::VectorXd& z) {
+  nlohmann::json a = nlohmann::json::array();
+  for (Eigen::Index j = 0; j < z.size(); ++j) a.push_back(z(j));
+  return a;
+}
+
+// A solution as the result lists it, with its decision vector for `verify`.
+nlohmann::json solution_json(const Solution& s, const DomainGeometry& g) {
+  nlohmann::json j = solution_to_json(s, g);
+  j["z"] = z_json(s.z);
+  return j;
+}
+
 double number(const nlohmann::json& v, const std::string& field, double lo, double hi) {
   if (!v.is_number()) throw RequestError(field, "expected a number, got " + v.dump());
   const double x = v.get<double>();
@@ -40,6 +62,12 @@ double number(const nlohmann::json& v, const std::string& field, double lo, doub
 }
 
 }  // namespace
+
+std::vector<std::string> missing_skills(const PlanService& service, const std::string& domain) {
+  const auto it = service.domains.find(domain);
+  if (it == service.domains.end()) return {};
+  return missing_of(it->second.geometry, service.library);
+}
 
 std::shared_ptr<const PlanService> make_plan_service(const std::vector<store::Model>& models,
                                                      const std::vector<std::filesystem::path>& domain_dirs) {
@@ -69,13 +97,19 @@ std::shared_ptr<const PlanService> make_plan_service(const std::vector<store::Mo
 }
 
 nlohmann::json serve_plan(const PlanService& service, const nlohmann::json& params, const std::function<bool()>& stop,
-                          double remaining_ms) {
+                          double remaining_ms, const std::function<void(const nlohmann::json&)>& progress) {
   ParsedRequest r = parse_plan_request(params, service.domains);
-  const std::string missing = missing_skills(r.domain->geometry, service.library);
-  if (!missing.empty()) throw RequestError("domain", "skills not in the store: " + missing);
+  require_skills(r.domain->geometry, service.library);
   if (remaining_ms > 0) r.query.deadline_ms = r.query.deadline_ms ? std::min(*r.query.deadline_ms, remaining_ms) : remaining_ms;
   PlannerConfig config;
   config.stop = stop;
+  const DomainGeometry& geometry = r.domain->geometry;
+  if (r.progress && progress)
+    config.on_progress = [&](ProgressEvent event, const Solution& s, double elapsed_ms) {
+      progress({{"event", event == ProgressEvent::solution ? "solution" : "improved"},
+                {"elapsed_ms", elapsed_ms},
+                {"solution", solution_json(s, geometry)}});
+    };
   PlanResult res = plan(*r.domain, service.library, r.query, config);
   if (r.verify) {
     const ExecutorMap ex = executors(service);
@@ -88,15 +122,11 @@ nlohmann::json serve_plan(const PlanService& service, const nlohmann::json& para
     const double threshold = config.error_threshold > 0 ? config.error_threshold : r.domain->geometry.success_error;
     out["explanation"] = explain_plan(*r.domain, service.library, r.query, res, threshold, config.violation_tolerance);
   }
-  for (std::size_t i = 0; i < res.solutions.size(); ++i) {
-    nlohmann::json z = nlohmann::json::array();
-    for (Eigen::Index j = 0; j < res.solutions[i].z.size(); ++j) z.push_back(res.solutions[i].z(j));
-    out["solutions"][i]["z"] = z;
-  }
+  for (std::size_t i = 0; i < res.solutions.size(); ++i) out["solutions"][i]["z"] = z_json(res.solutions[i].z);
   return out;
 }
 
-nlohmann::json serve_verify(const PlanService& service, const nlohmann::json& params) {
+nlohmann::json serve_verify(const PlanService& service, const nlohmann::json& params, const std::function<bool()>& stop) {
   if (!params.is_object()) throw RequestError("params", "expected a JSON object");
   static const std::set<std::string> own{"actions", "z", "steps", "observation_noise", "disturbance_step", "disturbance_m", "seed"};
   nlohmann::json plan_part = nlohmann::json::object();
@@ -119,8 +149,7 @@ nlohmann::json serve_verify(const PlanService& service, const nlohmann::json& pa
     if (!g.operators.count(a.get<std::string>())) throw RequestError(f, "unknown operator '" + a.get<std::string>() + "' in domain " + g.domain);
     actions.push_back(a.get<std::string>());
   }
-  const std::string missing = missing_skills(g, service.library);
-  if (!missing.empty()) throw RequestError("domain", "skills not in the store: " + missing);
+  require_skills(g, service.library);
   SkeletonObjective obj(g, service.library, actions, r.query.initial, r.query.target);
   if (!params.contains("z") || !params["z"].is_array() || static_cast<int>(params["z"].size()) != obj.num_variables())
     throw RequestError("z", "expected an array of " + std::to_string(obj.num_variables()) + " numbers (the plan's decision vector)");
@@ -132,14 +161,17 @@ nlohmann::json serve_verify(const PlanService& service, const nlohmann::json& pa
   s.z = z;
   s.evaluation = obj.details(z);
   for (const auto& k : s.evaluation.skills)
-    if (!service.models.count(k)) throw RequestError("actions", "no trained policy loaded for skill '" + k + "'");
+    if (!service.models.count(k)) throw Unavailable("no trained policy loaded for skill '" + k + "' (its model cannot be rolled out)");
   VerifyConfig vc;
-  if (params.contains("steps")) vc.steps = static_cast<int>(number(params["steps"], "steps", 1, 1e7));
+  vc.stop = stop;
+  if (params.contains("steps")) vc.steps = static_cast<int>(number(params["steps"], "steps", 1, max_verify_steps));
   if (params.contains("observation_noise")) vc.observation_noise = number(params["observation_noise"], "observation_noise", 0, 1);
   if (params.contains("disturbance_step")) vc.disturbance_step = static_cast<int>(number(params["disturbance_step"], "disturbance_step", -1, 1e7));
   if (params.contains("disturbance_m")) vc.disturbance_m = number(params["disturbance_m"], "disturbance_m", -1, 1);
   if (params.contains("seed")) vc.seed = static_cast<std::uint64_t>(number(params["seed"], "seed", 0, 9.0e15));
-  nlohmann::json out = verification_json(verify_solution(g, s, executors(service), vc));
+  const Verification v = verify_solution(g, s, executors(service), vc);
+  if (v.interrupted) throw Interrupted("verify: stopped before the rollouts were done");
+  nlohmann::json out = verification_json(v);
   out["planned_final_error"] = s.evaluation.final_error;
   return out;
 }

@@ -34,16 +34,26 @@ struct PlanService {
 std::shared_ptr<const PlanService> make_plan_service(const std::vector<store::Model>& models,
                                                      const std::vector<std::filesystem::path>& domain_dirs);
 
+/// The skills of `domain` that have no model in the service's library, sorted; empty when it can be
+/// planned in.
+std::vector<std::string> missing_skills(const PlanService& service, const std::string& domain);
+
 /// The `plan` method: a request as in request.hpp; `stop` is polled between search steps;
 /// remaining_ms (> 0) caps deadline_ms. Each solution also carries "z" (its decision vector) for
 /// `verify`. With "verify": true every solution is verified when the models of all its skills are
-/// loaded ("verified" stays null otherwise). Throws RequestError naming the field.
+/// loaded ("verified" stays null otherwise). Throws RequestError naming the field, or Unavailable
+/// when a skill of the domain has no model loaded.
+/// With "progress": true, `progress` (if set) is called on the planning thread with
+/// {"event": "solution" | "improved", "elapsed_ms", "solution": {... as in the result, with "z"}} for
+/// each new solution and each improvement of one, before serve_plan returns.
 nlohmann::json serve_plan(const PlanService& service, const nlohmann::json& params, const std::function<bool()>& stop = {},
-                          double remaining_ms = 0.0);
+                          double remaining_ms = 0.0, const std::function<void(const nlohmann::json&)>& progress = {});
 
 /// The `verify` method: {domain, initial?, target, actions: [...], z: [...], steps?, observation_noise?,
 /// disturbance_step?, disturbance_m?, seed?} (as a plan solution returns them) -> {steps: [{action,
-/// skill, success, residual}], final_error, verified}. Throws RequestError naming the field.
-nlohmann::json serve_verify(const PlanService& service, const nlohmann::json& params);
+/// skill, success, residual}], final_error, verified}; steps is at most max_verify_steps. `stop` is
+/// polled between chunks of simulation steps. Throws RequestError naming the field, Unavailable for a
+/// skill without a model, Interrupted when stop fired.
+nlohmann::json serve_verify(const PlanService& service, const nlohmann::json& params, const std::function<bool()>& stop = {});
 
 }  // namespace lsp::planner

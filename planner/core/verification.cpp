@@ -1,5 +1,6 @@
 #include "planner/core/verification.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <stdexcept>
@@ -25,6 +26,27 @@ int position_columns(const std::string& skill) {
   return (skill == "push" || skill == "pull") ? 2 : 3;
 }
 
+// Steps between two polls of the stop callback: a few milliseconds of rollout.
+constexpr int steps_per_poll = 50;
+
+// Rolls x forward by `steps` steps in chunks, polling stop between them (the chunks give the same
+// states as one rollout: the simulator and the policy are deterministic, the noise stream is drawn in
+// the same order). False if stopped; success is the skill's test on the last state.
+bool advance(const skills::Skill& skill, const policy::PolicyFunction& pol, tt::PointBatch& x, int steps,
+             const std::function<bool()>& stop, bool& success) {
+  policy::RolloutConfig rc;
+  rc.block = 1;
+  for (int done = 0; done < steps;) {
+    if (stop && stop()) return false;
+    rc.steps = std::min(steps_per_poll, steps - done);
+    const policy::RolloutResult r = policy::rollout(skill, pol, x, rc);
+    x = r.final_state;
+    success = r.success(0);
+    done += rc.steps;
+  }
+  return true;
+}
+
 }  // namespace
 
 ExecutorMap executors_from(const std::map<std::string, policy::SkillModel>& models) {
@@ -35,7 +57,8 @@ ExecutorMap executors_from(const std::map<std::string, policy::SkillModel>& mode
 
 Verification verify_solution(const DomainGeometry& geometry, const Solution& solution, const ExecutorMap& executors,
                              const VerifyConfig& config) {
-  if (config.steps < 1) throw std::invalid_argument("verify.steps: must be >= 1, got " + std::to_string(config.steps));
+  if (config.steps < 1 || config.steps > max_verify_steps)
+    throw std::invalid_argument("verify.steps: " + std::to_string(config.steps) + " is outside [1, " + std::to_string(max_verify_steps) + "]");
   if (!(config.observation_noise >= 0)) throw std::invalid_argument("verify.observation_noise: must be >= 0");
   if (!std::isfinite(config.disturbance_m)) throw std::invalid_argument("verify.disturbance_m: must be finite");
   const Evaluation& ev = solution.evaluation;
@@ -67,22 +90,22 @@ Verification verify_solution(const DomainGeometry& geometry, const Solution& sol
     }
     for (const Eigen::VectorXd& start : ev.segment_states[k]) {
       tt::PointBatch x = start.transpose();
-      policy::RolloutConfig rc;
-      rc.block = 1;
-      policy::RolloutResult r;
+      bool success = false;
+      bool completed = true;
       if (config.disturbance_step >= 0 && config.disturbance_step < config.steps) {
-        rc.steps = std::max(1, config.disturbance_step);
-        r = policy::rollout(*ex.skill, pol, x, rc);
-        tt::PointBatch mid = r.final_state;
-        for (int c = 0; c < position_columns(skill); ++c) mid(0, c) += config.disturbance_m;
-        rc.steps = config.steps - rc.steps;
-        r = rc.steps > 0 ? policy::rollout(*ex.skill, pol, mid, rc) : r;
+        const int before = std::max(1, config.disturbance_step);
+        completed = advance(*ex.skill, pol, x, before, config.stop, success);
+        for (int c = 0; c < position_columns(skill); ++c) x(0, c) += config.disturbance_m;
+        if (completed && config.steps > before) completed = advance(*ex.skill, pol, x, config.steps - before, config.stop, success);
       } else {
-        rc.steps = config.steps;
-        r = policy::rollout(*ex.skill, pol, x, rc);
+        completed = advance(*ex.skill, pol, x, config.steps, config.stop, success);
       }
-      sc.success = sc.success && r.success(0);
-      sc.residual = std::max(sc.residual, residual(skill, r.final_state.row(0)));
+      if (!completed) {
+        out.interrupted = true;
+        return out;
+      }
+      sc.success = sc.success && success;
+      sc.residual = std::max(sc.residual, residual(skill, x.row(0)));
     }
     last = sc.residual;
     out.steps.push_back(sc);

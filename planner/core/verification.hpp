@@ -4,6 +4,7 @@
 // disturbance, and report per-step success and the final error against the target.
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -25,8 +26,12 @@ using ExecutorMap = std::map<std::string, SkillExecutor>;
 /// Executors from rebuilt stored models (the models must outlive the map).
 ExecutorMap executors_from(const std::map<std::string, policy::SkillModel>& models);
 
+/// Most simulation steps per segment a verification may ask for: 40 times the default, already
+/// seconds of rollouts for a long plan (the daemon's deadline bounds it as well).
+inline constexpr int max_verify_steps = 20000;
+
 struct VerifyConfig {
-  /// Simulation steps per segment; [1, 1e7].
+  /// Simulation steps per segment; [1, max_verify_steps].
   int steps = 500;
   /// Standard deviation of Gaussian noise added to every state the policy observes (skill units: m, rad); >= 0.
   double observation_noise = 0.0;
@@ -38,6 +43,9 @@ struct VerifyConfig {
   std::uint64_t seed = 0;
   /// Executed final error below which the plan counts as verified; <= 0: the domain's success_error.
   double error_threshold = 0.0;
+  /// Polled between chunks of simulation steps (every few milliseconds of work): true abandons the
+  /// verification (Verification::interrupted). Empty: never. Must be thread-safe if shared.
+  std::function<bool()> stop;
 };
 
 struct StepCheck {
@@ -56,6 +64,8 @@ struct Verification {
   /// executed final error when the last skill regulates to the planned final configuration.
   double final_error = 0.0;
   bool verified = false;
+  /// VerifyConfig::stop fired: the steps are incomplete and nothing is verified.
+  bool interrupted = false;
 };
 
 /// Verifies a solution. Throws std::invalid_argument when a skill of the plan has no executor.

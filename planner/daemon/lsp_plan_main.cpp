@@ -78,6 +78,9 @@ int main(int argc, char** argv) {
                                           "error. Exit 5 if no solution reached the target");
   add_request_flags(plan);
   plan->add_flag("--verify", pa.verify, "Also verify every solution by rollouts of the skill policies (the 'verified' field)");
+  plan->add_flag("--progress", plan_command.progress,
+                 "Print each new solution and each improvement of one as the daemon reports it (time in ms since the plan began, "
+                 "skeleton, objective, final error), then the result; with --json each report is one JSON line before it");
   plan->add_option("--svg", plan_command.svg_path, "Write a drawing of the plans to this SVG file: top view of the scene with the "
                                                    "object at the start, every subgoal and the target, side view of flips and lifts");
   auto* verify = app.add_subcommand("verify", "Verify one solution by rolling the skill policies out in simulation: prints per-step "
@@ -88,8 +91,9 @@ int main(int argc, char** argv) {
                                                        "(default: plan now)");
   verify->add_option("--solution", plan_command.solution, "Which solution to verify, 1-based, 1-100")
       ->check(CLI::Range(1, 100))->capture_default_str();
-  verify->add_option("--steps", plan_command.steps, "Simulation steps per skill segment, 1-10000000 (default: the daemon's, 500)")
-      ->check(CLI::Range(1, 10'000'000));
+  verify->add_option("--steps", plan_command.steps, "Simulation steps per skill segment, 1-20000 (the daemon's limit; default: "
+                                                     "the daemon's, 500)")
+      ->check(CLI::Range(1, 20'000));
   verify->add_option("--observation-noise", plan_command.observation_noise,
                      "Standard deviation of Gaussian noise on every observed state, m and rad, 0-1 (default 0)")
       ->check(CLI::Range(0.0, 1.0));

@@ -47,6 +47,14 @@ int main(int argc, char** argv) {
                                                               "has sent or received nothing for this long, in ms, "
                                                               "1-86400000 (also ends half-sent lines)")
       ->check(CLI::Range(1, 86'400'000))->capture_default_str();
+  app.add_option("--line-timeout-ms", server.line_timeout_ms, "Close a connection whose request line is not complete "
+                                                              "this long after its first byte, however slowly it "
+                                                              "arrives, in ms, 1-86400000")
+      ->check(CLI::Range(1, 86'400'000))->capture_default_str();
+  app.add_option("--max-connections", server.max_connections, "Connections served at once, 1-4096; when all are taken "
+                                                              "a new client replaces the one waiting longest without "
+                                                              "a complete request, or gets -32004 if all are busy")
+      ->check(CLI::Range(1, 4096))->capture_default_str();
   app.add_option("--default-deadline-ms", dispatch.default_deadline_ms, "Deadline of a request that does not set "
                                                                         "params.deadline_ms, in ms from receipt, "
                                                                         "1-3600000")

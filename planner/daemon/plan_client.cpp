@@ -144,11 +144,12 @@ nlohmann::json read_plan_file(const std::string& path) {
 
 }  // namespace
 
-nlohmann::json call_daemon(const ClientOptions& options, const std::string& method, const nlohmann::json& params) {
+nlohmann::json call_daemon(const ClientOptions& options, const std::string& method, const nlohmann::json& params,
+                           const std::function<void(const nlohmann::json&)>& on_notification) {
   RpcClient client = connect(options);
   nlohmann::json response;
   try {
-    response = client.call(method, params);
+    response = client.call(method, params, on_notification);
   } catch (const TransportError& e) {
     throw ClientFailure(exit_code::no_reply, std::string(method) + ": " + e.what());
   }
@@ -182,10 +183,21 @@ void print_table(std::ostream& out, const std::vector<std::string>& header,
 
 int run_plan(const ClientOptions& options, const PlanCommand& command, std::ostream& out, std::ostream& err) {
   return guarded(err, [&] {
-    const nlohmann::json request = checked_plan_request(command.args);
+    nlohmann::json request = checked_plan_request(command.args);
     const bool human = !options.json;
+    std::function<void(const nlohmann::json&)> on_progress;
+    if (command.progress) {
+      request["progress"] = true;
+      on_progress = [&out, human](const nlohmann::json& n) {
+        if (n.value("method", std::string()) != "plan.progress" || !n.contains("params")) return;
+        if (human) print_progress(out, n["params"]);
+        else out << n["params"].dump() << "\n";
+        out.flush();  // as it arrives
+      };
+    }
     // Plan first: an unknown domain is then reported by `plan`, naming the field.
-    const nlohmann::json result = call_daemon(options, "plan", request);
+    const nlohmann::json result = call_daemon(options, "plan", request, on_progress);
+    if (command.progress && human) out << "\n";
     const nlohmann::json geometry =
         human || !command.svg_path.empty() ? domain_geometry(options, command.args.domain) : nlohmann::json();
     try {

@@ -2,6 +2,7 @@
 // The lsp-plan subcommands: each sends one request to lsp-plannerd and prints the reply for people
 // or, with --json, exactly as the daemon sent its result; each returns the process exit code.
 
+#include <functional>
 #include <iosfwd>
 #include <optional>
 #include <stdexcept>
@@ -47,9 +48,11 @@ class ClientFailure : public std::runtime_error {
 };
 
 /// Calls `method` on the daemon and returns the result; throws ClientFailure (server_error with the
-/// daemon's code and message, cannot_connect, or no_reply).
+/// daemon's code and message, cannot_connect, or no_reply). Notifications that arrive before the
+/// reply go to `on_notification` (ignored without one).
 nlohmann::json call_daemon(const ClientOptions& options, const std::string& method,
-                           const nlohmann::json& params = nlohmann::json::object());
+                           const nlohmann::json& params = nlohmann::json::object(),
+                           const std::function<void(const nlohmann::json&)>& on_notification = {});
 
 /// Rows printed under a header (none if `header` is empty) with every column padded to its widest cell
 /// (two spaces between).
@@ -65,9 +68,11 @@ struct PlanCommand {
   /// verify: a `plan --json` output (or a whole JSON-RPC response to `plan`) to take the solution
   /// from; empty: ask the daemon to plan first with `args`.
   std::string plan_file;
+  /// plan: print each plan.progress notification (new solution, improvement) as it arrives.
+  bool progress = false;
   /// verify: which solution, 1-based; [1, 100].
   int solution = 1;
-  /// verify: simulation steps per skill segment; unset: the daemon's (500); [1, 1e7].
+  /// verify: simulation steps per skill segment; unset: the daemon's (500); [1, 20000].
   std::optional<int> steps;
   /// verify: standard deviation of Gaussian noise on every observed state (m, rad); unset: 0; [0, 1].
   std::optional<double> observation_noise;
@@ -78,7 +83,9 @@ struct PlanCommand {
 };
 
 /// Plans and prints every solution (plan_format.hpp) or, with --json, the result unchanged; writes
-/// the SVG when asked. Exit 0 with a solution, not_reached without one.
+/// the SVG when asked. With command.progress each plan.progress notification is printed as it
+/// arrives (a line of text, or its params as one JSON line with --json) before the result. Exit 0
+/// with a solution, not_reached without one.
 int run_plan(const ClientOptions& options, const PlanCommand& command, std::ostream& out, std::ostream& err);
 /// Verifies one solution (planned now or read from plan_file) by policy rollouts in the daemon and
 /// prints per-step success and the final error. Exit 0 if verified, not_reached if not.

@@ -190,6 +190,21 @@ void print_plan(std::ostream& out, const nlohmann::json& request, const nlohmann
   print_explanation(out, result);
 }
 
+void print_progress(std::ostream& out, const nlohmann::json& report) {
+  const auto num = [&](const nlohmann::json& j, const char* key, auto format) -> std::string {
+    return j.is_object() && j.contains(key) && j[key].is_number() ? format(j[key].get<double>()) : "?";
+  };
+  const nlohmann::json s = report.value("solution", nlohmann::json::object());
+  std::string chain;
+  if (s.is_object() && s.contains("skeleton") && s["skeleton"].is_array())
+    for (const auto& a : s["skeleton"]) chain += (chain.empty() ? "" : " -> ") + (a.is_string() ? a.get<std::string>() : a.dump());
+  const std::string event = report.value("event", std::string("?"));
+  out << "progress " << num(report, "elapsed_ms", [](double v) { return fixed(v, 1); }) << " ms  "
+      << (event == "solution" ? "new solution" : event == "improved" ? "improved    " : event) << "  "
+      << (chain.empty() ? std::string("?") : chain) << "  objective " << num(s, "objective", [](double v) { return fixed(v, 4); })
+      << "  final error " << num(s, "final_error", short_number) << "\n";
+}
+
 void print_verification(std::ostream& out, const std::string& label, const nlohmann::json& result) {
   const auto& steps = array(result, "steps", "result");
   const auto& verified = member(result, "verified", "result");

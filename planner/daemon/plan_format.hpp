@@ -24,6 +24,10 @@ void print_aligned(std::ostream& out, const std::vector<std::string>& header, co
 /// std::invalid_argument naming the entry of the result that is missing or of the wrong type.
 void print_plan(std::ostream& out, const nlohmann::json& request, const nlohmann::json& result, const nlohmann::json& geometry);
 
+/// Writes one plan.progress report ({"event", "elapsed_ms", "solution"}) as one line: time, "new
+/// solution" or "improved", the skeleton, objective and final error. Fields it lacks are shown "?".
+void print_progress(std::ostream& out, const nlohmann::json& report);
+
 /// Writes a `verify` result: verified or not, executed and planned final error, and per step the
 /// action, skill, success and residual. `label` names what was verified ("npm solution 1").
 void print_verification(std::ostream& out, const std::string& label, const nlohmann::json& result);

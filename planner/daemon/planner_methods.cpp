@@ -46,32 +46,49 @@ void add_planner_methods(Dispatcher& dispatcher, const Snapshot<PlannerState>& s
   });
 #if LSP_HAVE_PLANNER
   // plan / verify read `current(state)` once per request so that a reload during the request does not
-  // change the models under it. The planner's RequestError names the field: it becomes invalid_params.
+  // change the models under it. The planner's RequestError names the field: it becomes invalid_params;
+  // Unavailable (a skill without a model) is the daemon's state: not_ready.
+  // plan and verify: at most a minute each, whatever the request asks.
+  constexpr MethodLimits planning_limits{60000};
   auto service = [](const PlannerState& s) -> const PlanService& {
     if (!s.plan_service) throw RpcError(rpc_code::not_ready, "the plan service is not loaded");
     return *s.plan_service;
   };
-  auto as_invalid = [](const RequestError& e) {
-    const std::string what = e.what();
-    const std::string prefix = e.field() + ": ";
-    return InvalidParams(e.field(), what.compare(0, prefix.size(), prefix) == 0 ? what.substr(prefix.size()) : what);
+  auto guarded = [](const RequestContext& ctx, auto&& body) -> nlohmann::json {
+    try {
+      return body();
+    } catch (const RequestError& e) {
+      const std::string what = e.what();
+      const std::string prefix = e.field() + ": ";
+      throw InvalidParams(e.field(), what.compare(0, prefix.size(), prefix) == 0 ? what.substr(prefix.size()) : what);
+    } catch (const Unavailable& e) {
+      throw RpcError(rpc_code::not_ready, e.what());
+    } catch (const Interrupted&) {
+      ctx.check();  // the deadline or a cancellation stopped it: say which
+      throw RpcError(rpc_code::cancelled, "request cancelled");
+    }
   };
-  dispatcher.add("plan", [&state, service, as_invalid](const nlohmann::json& params, const RequestContext& ctx) {
-    const auto s = current(state);
-    try {
-      return serve_plan(service(*s), params, [&ctx] { return ctx.should_stop(); }, ctx.remaining_ms());
-    } catch (const RequestError& e) {
-      throw as_invalid(e);
-    }
-  });
-  dispatcher.add("verify", [&state, service, as_invalid](const nlohmann::json& params, const RequestContext&) {
-    const auto s = current(state);
-    try {
-      return serve_verify(service(*s), params);
-    } catch (const RequestError& e) {
-      throw as_invalid(e);
-    }
-  });
+  dispatcher.add(
+      "plan",
+      [&state, service, guarded](const nlohmann::json& params, const RequestContext& ctx) {
+        const auto s = current(state);
+        // Anytime results: each progress report goes to the client as a plan.progress notification
+        // naming this request's id, ahead of the reply.
+        const auto progress = [&ctx](const nlohmann::json& report) {
+          nlohmann::json p{{"id", ctx.id}};
+          p.update(report);
+          ctx.notify("plan.progress", p);
+        };
+        return guarded(ctx, [&] { return serve_plan(service(*s), params, ctx.stop_callback(), ctx.remaining_ms(), progress); });
+      },
+      planning_limits);
+  dispatcher.add(
+      "verify",
+      [&state, service, guarded](const nlohmann::json& params, const RequestContext& ctx) {
+        const auto s = current(state);
+        return guarded(ctx, [&] { return serve_verify(service(*s), params, ctx.stop_callback()); });
+      },
+      planning_limits);
 #endif
 }
 

@@ -181,6 +181,26 @@ std::shared_ptr<const PlannerState> load_planner_state(const PlannerStateOptions
     for (const auto& d : state->domains) dirs.push_back(d.dir);
     state->plan_service = make_plan_service(models, dirs);
     for (const auto& k : state->plan_service->skipped) spdlog::info("plan service: {}", k);
+    // A domain whose skills are not all in the store cannot be planned in: refuse the state, or under
+    // allow_partial report it (its plans then fail with not_ready).
+    std::vector<std::string> unplannable;
+    for (const auto& [name, domain] : state->plan_service->domains) {
+      const std::vector<std::string> missing = missing_skills(*state->plan_service, name);
+      if (missing.empty()) continue;
+      std::string files;
+      for (const auto& m : missing) files += (files.empty() ? "" : ", ") + lsp::store::model_path(options.store_dir, m).string();
+      unplannable.push_back("domain '" + name + "': cannot be planned in: no model for its skill(s) (missing " + files + ")");
+    }
+    if (!unplannable.empty()) {
+      if (!options.allow_partial) {
+        std::string message = std::to_string(unplannable.size()) +
+                              " domain(s) lack trained skills (use --allow-partial to serve the rest):";
+        for (const auto& u : unplannable) message += "\n  " + u;
+        throw std::runtime_error(message);
+      }
+      for (const auto& u : unplannable) spdlog::warn("skipped: {}", u);
+      state->skipped.insert(state->skipped.end(), unplannable.begin(), unplannable.end());
+    }
   }
 #endif
   state->loaded_at = std::chrono::system_clock::now();

@@ -23,10 +23,10 @@ RequestStats::RequestStats(std::size_t window) : capacity_(window) {
   window_.reserve(window);
 }
 
-void RequestStats::record(const std::string& method, bool error, double latency_ms) {
+void RequestStats::record(const std::string& method, int error_code, double latency_ms) {
   std::lock_guard<std::mutex> lock(mutex_);
   ++requests_;
-  if (error) ++errors_;
+  if (error_code != 0) ++errors_, ++per_code_[error_code];
   if (!method.empty()) ++per_method_[method];
   if (window_.size() < capacity_) {
     window_.push_back(latency_ms);
@@ -56,6 +56,8 @@ nlohmann::json RequestStats::to_json() const {
     j["errors"] = errors_;
     j["methods"] = nlohmann::json::object();
     for (const auto& [name, count] : per_method_) j["methods"][name] = count;
+    j["error_codes"] = nlohmann::json::object();
+    for (const auto& [code, count] : per_code_) j["error_codes"][std::to_string(code)] = count;
   }
   j["latency_ms"] = {{"p50", percentile_nearest_rank(latencies, 50)},
                      {"p90", percentile_nearest_rank(latencies, 90)},

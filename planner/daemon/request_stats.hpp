@@ -22,14 +22,16 @@ class RequestStats {
   /// window: how many of the most recent latencies the percentiles are taken over (>= 1).
   explicit RequestStats(std::size_t window = 1024);
 
-  /// One request finished. `method` is empty when the request never named a registered method
-  /// (parse errors, invalid requests, unknown methods) so that clients cannot grow the per-method map.
-  void record(const std::string& method, bool error, double latency_ms);
+  /// One request finished: error_code 0 for a result, else its JSON-RPC error code. `method` is empty
+  /// when the request never named a registered method (parse errors, invalid requests, unknown
+  /// methods) so that clients cannot grow the per-method map.
+  void record(const std::string& method, int error_code, double latency_ms);
 
   std::uint64_t requests() const;
   std::uint64_t errors() const;
 
-  /// {"requests", "errors", "methods": {name: count}, "latency_ms": {"p50", "p90", "p99", "window"}}.
+  /// {"requests", "errors", "error_codes": {code: count}, "methods": {name: count}, "latency_ms":
+  /// {"p50", "p90", "p99", "window"}}.
   nlohmann::json to_json() const;
 
  private:
@@ -37,6 +39,7 @@ class RequestStats {
   std::uint64_t requests_ = 0;
   std::uint64_t errors_ = 0;
   std::map<std::string, std::uint64_t> per_method_;
+  std::map<int, std::uint64_t> per_code_;
   std::vector<double> window_;  // ring buffer of latencies in ms
   std::size_t next_ = 0;
   std::size_t capacity_;

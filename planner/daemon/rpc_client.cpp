@@ -89,7 +89,8 @@ void RpcClient::finish() {
   }
 }
 
-nlohmann::json RpcClient::call(const std::string& method, const nlohmann::json& params) {
+nlohmann::json RpcClient::call(const std::string& method, const nlohmann::json& params,
+                               const NotificationHandler& on_notification) {
   const std::int64_t id = next_id_++;
   send_line(nlohmann::json{{"jsonrpc", "2.0"}, {"id", id}, {"method", method}, {"params", params}}.dump());
   for (;;) {
@@ -97,6 +98,10 @@ nlohmann::json RpcClient::call(const std::string& method, const nlohmann::json& 
     nlohmann::json response = nlohmann::json::parse(line, nullptr, false);
     if (response.is_discarded()) throw TransportError("the daemon sent a line that is not JSON");
     if (!response.is_object()) continue;
+    if (!response.contains("id") && response.contains("method")) {
+      if (on_notification) on_notification(response);
+      continue;
+    }
     if (response.contains("id") && response["id"] == id) return response;
     // An error with id null is about the connection itself (server busy, a line it could not read).
     if (response.contains("error") && response.value("id", nlohmann::json()).is_null()) return response;

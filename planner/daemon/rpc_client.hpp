@@ -3,6 +3,7 @@
 // wait. Used by lsp-plan and the tests.
 
 #include <cstdint>
+#include <functional>
 #include <stdexcept>
 #include <string>
 
@@ -29,10 +30,15 @@ class RpcClient {
   void send_line(const std::string& line);
   /// Next line from the daemon without its newline; throws TransportError on timeout or end of stream.
   std::string read_line();
+  /// Called with each notification (an object with "method" and no "id") that arrives while waiting.
+  using NotificationHandler = std::function<void(const nlohmann::json& notification)>;
+
   /// Sends a request with a fresh integer id and returns the whole response object (result or error)
   /// whose id matches, or an error about the connection itself (id null, e.g. server busy); throws
-  /// TransportError if none arrives or it is not JSON.
-  nlohmann::json call(const std::string& method, const nlohmann::json& params = nlohmann::json::object());
+  /// TransportError if none arrives or it is not JSON. Notifications that come first go to
+  /// `on_notification` (dropped without one); each restarts the reply timeout.
+  nlohmann::json call(const std::string& method, const nlohmann::json& params = nlohmann::json::object(),
+                      const NotificationHandler& on_notification = {});
 
   /// Says "nothing more to send" (shutdown of the write side) and waits for the daemon to close the
   /// connection, which it does once every line sent has been handled; replies still arriving are

@@ -16,6 +16,7 @@
 #include "planner/daemon/line_framer.hpp"
 #include "planner/daemon/rpc_error.hpp"
 #include "planner/daemon/signal_pipe.hpp"
+#include "planner/daemon/wire_text.hpp"
 #include "planner/daemon/worker_pool.hpp"
 
 namespace lsp::planner {
@@ -59,14 +60,32 @@ struct RpcServer::Connection {
   bool rdhup_seen = false;  // stop asking poll for POLLRDHUP (level-triggered: it would spin)
   bool closing = false;     // erased by the next sweep
   SteadyClock::time_point last_activity;
+  SteadyClock::time_point line_started;  // when the unfinished line's first byte came (or reading resumed)
   std::shared_ptr<std::atomic<bool>> cancel;  // of the request in flight
+
+  bool mid_line() const { return framer.buffered() > 0 || framer.discarding(); }
+  // Nothing in flight, queued or unsent: what it is waiting for is its own client.
+  bool waiting_for_client() const { return !in_flight && pending.empty() && out.empty(); }
 };
+
+namespace {
+
+// One error line sent without blocking to a connection about to be closed; it may not arrive.
+void send_parting_error(int fd, int code, const std::string& message) {
+  const std::string line =
+      wire_text({{"jsonrpc", "2.0"}, {"id", nullptr}, {"error", to_json(RpcErrorInfo{code, message, nullptr})}}) + "\n";
+  [[maybe_unused]] const auto n = ::send(fd, line.data(), line.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
+}
+
+}  // namespace
 
 void validate(const ServerConfig& c) {
   if (c.socket_path.empty() && c.listen_fd < 0) throw std::invalid_argument("socket_path must not be empty");
   check_field("threads", c.threads, 1, 256);
   check_field<std::size_t>("max_message_bytes", c.max_message_bytes, 1024, std::size_t{1} << 30);
   check_field("idle_timeout_ms", c.idle_timeout_ms, 1, 86'400'000);
+  check_field("line_timeout_ms", c.line_timeout_ms, 1, 86'400'000);
+  check_field<std::size_t>("max_unsent_notification_bytes", c.max_unsent_notification_bytes, 1024, std::size_t{1} << 30);
   check_field("max_connections", c.max_connections, 1, 4096);
   check_field("shutdown_flush_ms", c.shutdown_flush_ms, 0, 60'000);
 }
@@ -135,6 +154,7 @@ nlohmann::json RpcServer::status() const {
   j["uptime_s"] = std::chrono::duration<double>(SteadyClock::now() - started_).count();
   j["threads"] = config_.threads;
   j["connections"] = open_connections_.load();
+  j["in_flight"] = in_flight_.load();  // as of the I/O thread's last sweep
   j["pid"] = static_cast<long long>(::getpid());
   nlohmann::json reloads{{"ok", reloads_ok_.load()}, {"failed", reloads_failed_.load()}};
   {
@@ -142,6 +162,9 @@ nlohmann::json RpcServer::status() const {
     if (!last_reload_error_.empty()) reloads["last_error"] = last_reload_error_;
   }
   j["reloads"] = std::move(reloads);
+  j["connections_evicted"] = evicted_.load();
+  j["line_timeouts"] = line_timeouts_.load();
+  j["notifications_dropped"] = notifications_dropped_.load();
   return j;
 }
 
@@ -166,6 +189,17 @@ void RpcServer::close_connection(Connection& c, const char* why) {
   spdlog::debug("connection {} closed: {}", c.id, why);
 }
 
+RpcServer::Connection* RpcServer::eviction_candidate() {
+  Connection* best = nullptr;
+  SteadyClock::time_point best_since = SteadyClock::time_point::max();
+  for (auto& [id, c] : connections_) {
+    if (c->closing || !c->waiting_for_client()) continue;
+    const SteadyClock::time_point since = c->mid_line() ? c->line_started : c->last_activity;
+    if (since < best_since) best_since = since, best = c.get();
+  }
+  return best;
+}
+
 void RpcServer::accept_all(SteadyClock::time_point now) {
   for (;;) {
     UniqueFd fd(::accept4(listener_.fd.get(), nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC));
@@ -178,19 +212,21 @@ void RpcServer::accept_all(SteadyClock::time_point now) {
       }
       return;  // EAGAIN, or a connection that went away before we took it
     }
-    if (connections_.size() >= static_cast<std::size_t>(config_.max_connections)) {
-      const std::string busy =
-          nlohmann::json{{"jsonrpc", "2.0"},
-                         {"id", nullptr},
-                         {"error", to_json(RpcErrorInfo{rpc_code::server_busy,
-                                                        "server busy: " + std::to_string(config_.max_connections) +
-                                                            " connections open; try again later",
-                                                        nullptr})}}
-              .dump() +
-          "\n";
-      [[maybe_unused]] const auto n = ::send(fd.get(), busy.data(), busy.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
-      spdlog::warn("refused a connection: {} already open", config_.max_connections);
-      continue;
+    std::size_t live = 0;  // closed ones are erased by the next sweep
+    for (const auto& [other, c] : connections_) live += c->closing ? 0 : 1;
+    if (live >= static_cast<std::size_t>(config_.max_connections)) {
+      Connection* victim = eviction_candidate();
+      if (victim == nullptr) {
+        send_parting_error(fd.get(), rpc_code::server_busy,
+                           "server busy: " + std::to_string(config_.max_connections) +
+                               " connections open, all with requests; try again later");
+        spdlog::warn("refused a connection: {} already open, all busy", config_.max_connections);
+        continue;
+      }
+      send_parting_error(victim->fd.get(), rpc_code::server_busy,
+                         "server busy: this connection was closed to serve a new client (it had no complete request)");
+      close_connection(*victim, "evicted for a new client");
+      ++evicted_;
     }
     const std::uint64_t id = next_connection_id_++;
     connections_.emplace(id, std::make_unique<Connection>(id, std::move(fd), config_.max_message_bytes, now));
@@ -205,7 +241,10 @@ void RpcServer::read_some(Connection& c, SteadyClock::time_point now) {
   const auto n = ::recv(c.fd.get(), buffer.data(), buffer.size(), 0);
   if (n > 0) {
     frames.clear();
+    const bool was_mid_line = c.mid_line();
     c.framer.feed(buffer.data(), static_cast<std::size_t>(n), frames);
+    // A line unfinished after this chunk started in it unless it was already under way and no line ended.
+    if (c.mid_line() && (!was_mid_line || !frames.empty())) c.line_started = now;
     for (auto& f : frames) c.pending.push_back({std::move(f), now});
     c.last_activity = now;
   } else if (n == 0) {
@@ -226,7 +265,13 @@ void RpcServer::flush(Connection& c, SteadyClock::time_point now) {
       continue;
     }
     if (n < 0 && errno == EINTR) continue;
-    if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) return;
+    if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) {
+      if (c.out_sent >= read_chunk_bytes) {  // notifications keep appending: drop what is sent
+        c.out.erase(0, c.out_sent);
+        c.out_sent = 0;
+      }
+      return;
+    }
     close_connection(c, n < 0 ? std::strerror(errno) : "send returned 0");
     return;
   }
@@ -251,9 +296,10 @@ void RpcServer::dispatch_next(Connection& c, SteadyClock::time_point now) {
     c.in_flight = true;
     c.cancel = std::make_shared<std::atomic<bool>>(false);
     pool_->submit([this, id = c.id, line = std::move(p.frame.line), received = p.received, cancel = c.cancel] {
-      Completion done{id, std::nullopt};
+      Completion done{id, std::nullopt, true};
+      const NotificationSink sink = [this, id](std::string text) { post_completion({id, std::move(text), false}); };
       try {
-        done.response = dispatcher_.handle_line(line, received, cancel.get());
+        done.response = dispatcher_.handle_line(line, received, cancel.get(), sink);
       } catch (const std::exception& e) {  // handle_line turns request errors into replies; this is e.g. bad_alloc
         spdlog::error("connection {}: {}", id, e.what());
         done.response = nlohmann::json{{"jsonrpc", "2.0"},
@@ -274,6 +320,7 @@ void RpcServer::run(const SignalPipe* signals) {
   std::vector<Completion> done;
   std::optional<SteadyClock::time_point> flush_deadline;
   const auto idle = std::chrono::milliseconds(config_.idle_timeout_ms);
+  const auto line_limit = std::chrono::milliseconds(config_.line_timeout_ms);
 
   const auto begin_stop = [&](const char* why) {
     if (stopping_) {
@@ -294,6 +341,7 @@ void RpcServer::run(const SignalPipe* signals) {
 
     // Sweep before polling, so that the effects of the last events (and a stop) are acted on first.
     bool any_in_flight = false;
+    std::size_t in_flight = 0;
     for (auto it = connections_.begin(); it != connections_.end();) {
       Connection& c = *it->second;
       if (!c.closing && !stopping_) dispatch_next(c, now);
@@ -302,9 +350,16 @@ void RpcServer::run(const SignalPipe* signals) {
           close_connection(c, c.read_eof ? "end of input" : "daemon stopping");
         } else if (now - c.last_activity >= idle) {
           close_connection(c, c.framer.buffered() > 0 ? "idle with an unfinished line" : "idle");
+        } else if (c.pending.empty() && c.mid_line() && now - c.line_started >= line_limit) {
+          send_parting_error(c.fd.get(), rpc_code::invalid_request,
+                             "invalid request: the line was not completed within " +
+                                 std::to_string(config_.line_timeout_ms) + " ms; closing the connection");
+          ++line_timeouts_;
+          close_connection(c, "line not completed within the line timeout");
         }
       }
       any_in_flight = any_in_flight || c.in_flight;
+      in_flight += c.in_flight ? 1 : 0;
       if (c.closing) {
         it = connections_.erase(it);
       } else {
@@ -312,6 +367,7 @@ void RpcServer::run(const SignalPipe* signals) {
       }
     }
     open_connections_ = connections_.size();
+    in_flight_ = in_flight;
 
     if (stopping_ && !any_in_flight) {
       if (!flush_deadline) flush_deadline = now + std::chrono::milliseconds(config_.shutdown_flush_ms);
@@ -341,6 +397,7 @@ void RpcServer::run(const SignalPipe* signals) {
       fds.push_back({c->fd.get(), events, 0});  // POLLHUP and POLLERR are reported whatever the events
       polled.push_back(c.get());
       if (!c->in_flight) next_timer = std::min(next_timer, c->last_activity + idle);
+      if (!c->in_flight && c->pending.empty() && c->mid_line()) next_timer = std::min(next_timer, c->line_started + line_limit);
     }
     if (flush_deadline) next_timer = std::min(next_timer, *flush_deadline);
     const int timeout_ms = next_timer == SteadyClock::time_point::max() ? -1 : ms_until(now, next_timer);
@@ -361,11 +418,23 @@ void RpcServer::run(const SignalPipe* signals) {
       const auto it = connections_.find(d.connection);
       if (it == connections_.end()) continue;  // its client left while the request ran
       Connection& c = *it->second;
+      if (!d.final) {  // a notification of the request in flight
+        if (c.closing || !d.response) continue;
+        if (c.out.size() - c.out_sent + d.response->size() + 1 > config_.max_unsent_notification_bytes) {
+          ++notifications_dropped_;
+          continue;
+        }
+        c.out += *d.response;
+        c.out.push_back('\n');
+        flush(c, now);
+        continue;
+      }
       c.in_flight = false;
       c.cancel.reset();
       c.last_activity = now;
+      c.line_started = now;  // a buffered half line could not advance while the request ran
       if (d.response && !c.closing) {
-        c.out = std::move(*d.response);
+        c.out += *d.response;  // after any notifications still unsent
         c.out.push_back('\n');
         flush(c, now);
       }

@@ -7,7 +7,10 @@
 // parallelism); while one is in flight the connection is not read further, so a client cannot queue
 // unbounded work. A client that closes its socket abandons its requests (the one in flight is told
 // through RequestContext::cancelled); one that stalls — half a line, or not reading its responses —
-// is closed after the idle timeout. No client can pin a worker: workers never do socket I/O.
+// is closed after the idle timeout, and a line must be complete within the line timeout however
+// slowly its bytes drip in. When every connection slot is taken, a new client takes the slot of the
+// connection that has waited longest without a complete request. No client can pin a worker:
+// workers never do socket I/O.
 
 #include <atomic>
 #include <cstddef>
@@ -43,6 +46,12 @@ struct ServerConfig {
   /// A connection with no request in flight and no byte received or sent for this long is closed, in
   /// ms; [1, 86400000].
   int idle_timeout_ms = 60000;
+  /// A line must be complete this long after its first byte arrived (time spent waiting for the
+  /// connection's request in flight not counted), in ms; [1, 86400000]. Else the connection is closed.
+  int line_timeout_ms = 10000;
+  /// Notification bytes a connection may have unsent; a notification that would exceed it is dropped
+  /// (the reply never is). [1024, 1073741824].
+  std::size_t max_unsent_notification_bytes = std::size_t{1} << 20;
   /// Connections served at once; further ones get a server_busy error and are closed; [1, 4096].
   int max_connections = 256;
   /// On shutdown, how long to keep delivering finished responses to slow readers, in ms; [0, 60000].
@@ -84,6 +93,8 @@ class RpcServer {
   struct Completion {
     std::uint64_t connection = 0;
     std::optional<std::string> response;
+    /// false: a notification sent while the request runs; true: the request is done.
+    bool final = true;
   };
 
   nlohmann::json status() const;
@@ -94,6 +105,9 @@ class RpcServer {
   void flush(Connection& c, SteadyClock::time_point now);
   void dispatch_next(Connection& c, SteadyClock::time_point now);
   void close_connection(Connection& c, const char* why);
+  /// The connection to close so that a new client can be served: the one waiting longest without a
+  /// complete request (nothing in flight, queued or unsent); null if every one is busy.
+  Connection* eviction_candidate();
   void schedule_reload();
 
   ServerConfig config_;
@@ -107,6 +121,7 @@ class RpcServer {
   std::unordered_map<std::uint64_t, std::unique_ptr<Connection>> connections_;  // I/O thread only
   std::uint64_t next_connection_id_ = 1;
   std::atomic<std::size_t> open_connections_{0};
+  std::atomic<std::size_t> in_flight_{0};
   std::atomic<bool> stop_requested_{false};
   bool stopping_ = false;
   SteadyClock::time_point accept_paused_until_{};
@@ -117,6 +132,9 @@ class RpcServer {
   std::mutex reload_mutex_;
   std::atomic<std::uint64_t> reloads_ok_{0};
   std::atomic<std::uint64_t> reloads_failed_{0};
+  std::atomic<std::uint64_t> evicted_{0};
+  std::atomic<std::uint64_t> line_timeouts_{0};
+  std::atomic<std::uint64_t> notifications_dropped_{0};
   mutable std::mutex last_reload_error_mutex_;
   std::string last_reload_error_;
 };

@@ -45,3 +45,11 @@ elseif(TARGET lsp-plannerd)
     set_tests_properties(test_python_client PROPERTIES ENVIRONMENT "${lsp_pytest_env};LSP_TRAIN=$<TARGET_FILE:lsp-train>")
   endif()
 endif()
+# The bounded request path, a store lacking a skill and anytime results: the real daemon planning and
+# verifying with a synthetic store written by the test (no training).
+if(TARGET lsp-plannerd AND TARGET lsp-plan AND TARGET lsp_planner)
+  lsp_add_test(test_daemon_planning SOURCES test_plannerd_planning.cpp daemon_harness.cpp LIBS lsp_rpc lsp_planner)
+  target_compile_definitions(test_daemon_planning PRIVATE LSP_DOMAINS_DIR="${PROJECT_SOURCE_DIR}/models/domains"
+    LSP_PLANNERD_PATH="$<TARGET_FILE:lsp-plannerd>" LSP_PLAN_PATH="$<TARGET_FILE:lsp-plan>")
+  add_dependencies(test_daemon_planning lsp-plannerd lsp-plan)
+endif()

@@ -295,3 +295,48 @@ TEST_CASE("random and mutated lines always get a well-formed reply or none, neve
     }
   }
 }
+
+TEST_CASE("one path for every method: per-method deadline caps, deadline_ms kept from handlers, notifications",
+          "[daemon][dispatch]") {
+  Dispatcher d{DispatcherConfig{/*default_deadline_ms=*/5000, /*stats_window=*/16}};
+  SteadyClock::duration budget{};
+  json seen;
+  d.add(
+      "short",
+      [&](const json& params, const RequestContext& ctx) {
+        budget = ctx.deadline - ctx.received;
+        seen = params;
+        ctx.notify("short.progress", {{"id", ctx.id}, {"step", 1}});
+        return json("done");
+      },
+      MethodLimits{100});
+  REQUIRE_THROWS_WITH(d.add("bad", [](const json&, const RequestContext&) { return json(); }, MethodLimits{0}),
+                      Catch::Contains("max_deadline_ms: 0 is outside [1, 3600000]"));
+  d.freeze();
+  std::vector<std::string> sent;
+  const NotificationSink sink = [&](std::string line) { sent.push_back(std::move(line)); };
+  const auto call = [&](const std::string& line) {
+    const auto out = d.handle_line(line, SteadyClock::now(), nullptr, sink);
+    return out ? json::parse(*out) : json();
+  };
+
+  // The daemon's default deadline is capped to the method's; a longer request is refused.
+  CHECK(call(R"({"jsonrpc":"2.0","id":1,"method":"short","params":{"a":1}})").at("result") == "done");
+  CHECK(budget == std::chrono::milliseconds(100));
+  const json over = call(R"({"jsonrpc":"2.0","id":2,"method":"short","params":{"deadline_ms":200}})");
+  CHECK(code_of(over) == rpc_code::invalid_params);
+  CHECK_THAT(over.at("error").at("message").get<std::string>(), Catch::Contains("deadline_ms: 200.0 is outside (0, 100]"));
+  // deadline_ms is the dispatcher's: the handler sees only its own params.
+  call(R"({"jsonrpc":"2.0","id":3,"method":"short","params":{"deadline_ms":50,"a":2}})");
+  CHECK(budget == std::chrono::milliseconds(50));
+  CHECK(seen == json{{"a", 2}});
+  // Notifications go to the sink ahead of the reply, naming the request; none for a notification.
+  REQUIRE(sent.size() == 2);
+  const json n = json::parse(sent.back());
+  CHECK(n == json{{"jsonrpc", "2.0"}, {"method", "short.progress"}, {"params", {{"id", 3}, {"step", 1}}}});
+  call(R"({"jsonrpc":"2.0","method":"short"})");
+  CHECK(sent.size() == 2);
+  // Without a sink nothing is sent and nothing fails.
+  CHECK(json::parse(*d.handle_line(R"({"jsonrpc":"2.0","id":4,"method":"short"})", SteadyClock::now(), nullptr)).at("result") ==
+        "done");
+}

@@ -446,3 +446,112 @@ TEST_CASE("skills serves the store's models; a corrupt model fails reload and st
   CHECK_THAT(refused.log(), Catch::Contains("broken.h5"));
 }
 #endif
+
+TEST_CASE("a method name cut inside a UTF-8 character keeps its reply's id and its batch", "[daemon][integration]") {
+  TempDir dir;
+  Daemon d(dir, dir.file("d.sock"));
+  REQUIRE(d.start());
+  Connection c(d.socket());
+  // 63 ASCII bytes and a two-byte character: the 64-byte cut of the error message falls inside it.
+  const std::string name = std::string(63, 'm') + "\xC3\xA9";
+  const json alone = c.roundtrip(request(7, name));
+  REQUIRE(alone.is_object());
+  CHECK(alone.at("id") == 7);
+  CHECK(code_of(alone) == rpc_code::method_not_found);
+  CHECK_THAT(alone.at("error").at("message").get<std::string>(), Catch::Contains(std::string(63, 'm') + "..."));
+  CHECK(alone.at("error").at("data").at("method") == std::string(63, 'm'));
+  const json batch = c.roundtrip(json::array({request(1, "status"), request(2, name), request(3, "skills")}));
+  REQUIRE(batch.is_array());
+  REQUIRE(batch.size() == 3);
+  CHECK(batch[0].at("id") == 1);
+  CHECK(batch[0].contains("result"));
+  CHECK(batch[1].at("id") == 2);
+  CHECK(code_of(batch[1]) == rpc_code::method_not_found);
+  CHECK(batch[2].at("id") == 3);
+  CHECK(batch[2].contains("result"));
+}
+
+TEST_CASE("a line with a NUL byte is refused whole, not run up to the NUL", "[daemon][integration]") {
+  TempDir dir;
+  Daemon d(dir, dir.file("d.sock"));
+  REQUIRE(d.start());
+  Connection c(d.socket());
+  c.send(std::string(R"({"jsonrpc":"2.0","id":1,"method":"status"})") + '\0' + " garbage {]\n");
+  const json r = c.read_json();
+  REQUIRE(r.is_object());
+  CHECK(code_of(r) == rpc_code::parse_error);
+  CHECK(r.at("id").is_null());
+  CHECK_THAT(r.at("error").at("message").get<std::string>(), Catch::Contains("NUL byte at offset 42"));
+  // Nothing ran: the status counters saw one request, the refused line, and no status.
+  const json s = c.roundtrip(request(2, "status")).at("result");
+  CHECK(s.at("requests") == 1);
+  CHECK_FALSE(s.at("methods").contains("status"));
+}
+
+TEST_CASE("integer ids up to 64 bits are echoed exactly; wider ones are refused", "[daemon][integration]") {
+  TempDir dir;
+  Daemon d(dir, dir.file("d.sock"));
+  REQUIRE(d.start());
+  Connection c(d.socket());
+  for (const std::string id : {"18446744073709551615", "-9223372036854775808", "9007199254740993"}) {
+    c.send(R"({"jsonrpc":"2.0","id":)" + id + R"(,"method":"status"})" "\n");
+    const auto line = c.read_line();
+    REQUIRE(line);
+    CHECK_THAT(*line, Catch::Contains("\"id\":" + id + ","));
+    CHECK_THAT(*line, Catch::Contains("\"result\""));
+  }
+  c.send(R"({"jsonrpc":"2.0","id":123456789012345678901234567890,"method":"status"})" "\n");
+  const json wide = c.read_json();
+  REQUIRE(wide.is_object());
+  CHECK(code_of(wide) == rpc_code::invalid_request);
+  CHECK(wide.at("id").is_null());
+  CHECK_THAT(wide.at("error").at("message").get<std::string>(), Catch::Contains("too large to be echoed exactly"));
+  CHECK(c.roundtrip(request(5, "status")).at("id") == 5);
+}
+
+TEST_CASE("a line dripped byte by byte is closed at the line timeout", "[daemon][integration]") {
+  TempDir dir;
+  // The idle timeout never fires on a connection that sends a byte every 50 ms; the line timeout must.
+  Daemon d(dir, dir.file("d.sock"), {"--line-timeout-ms", "400", "--idle-timeout-ms", "600000"});
+  REQUIRE(d.start());
+  Connection c(d.socket());
+  const std::string drip = R"({"jsonrpc":"2.0","id":1,"method":"status","params":{"pad":")" + std::string(400, 'a');
+  bool closed = false;
+  for (std::size_t i = 0; i < drip.size() && !closed; ++i) {
+    try {
+      c.send(drip.substr(i, 1));
+    } catch (const std::runtime_error&) {
+      closed = true;  // EPIPE: the daemon closed it
+      break;
+    }
+    closed = c.closed_by_peer_within(milliseconds(50));
+  }
+  CHECK(closed);
+  Connection other(d.socket());
+  const json s = other.roundtrip(request(2, "status"));
+  CHECK(s.at("result").at("line_timeouts") == 1);
+}
+
+TEST_CASE("connections full of half lines do not lock a new client out", "[daemon][integration]") {
+  TempDir dir;
+  Daemon d(dir, dir.file("d.sock"), {"--max-connections", "256", "--idle-timeout-ms", "600000"});
+  REQUIRE(d.start());
+  std::vector<std::unique_ptr<Connection>> slow;
+  for (int i = 0; i < 256; ++i) {
+    slow.push_back(std::make_unique<Connection>(d.socket()));
+    slow.back()->send(R"({"jsonrpc":"2.0","id":)" + std::to_string(i));
+  }
+  // Every slot is taken by a client that has not finished its line: a new client is served, in the
+  // slot of the one that has waited longest, and so is the next.
+  for (int k = 0; k < 2; ++k) {
+    Connection fresh(d.socket());
+    const json r = fresh.roundtrip(request(1000 + k, "status"));
+    REQUIRE(r.is_object());
+    CHECK(r.at("id") == 1000 + k);
+    REQUIRE(r.contains("result"));
+    CHECK(r.at("result").at("connections_evicted").get<int>() >= 1 + k);
+  }
+  Connection last(d.socket());
+  CHECK(last.roundtrip(request(2000, "status")).at("result").at("connections").get<int>() <= 256);
+  CHECK(d.process().running());
+}

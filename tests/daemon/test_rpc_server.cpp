@@ -181,22 +181,46 @@ TEST_CASE("a second server on a live socket is refused; config is validated", "[
   REQUIRE_THROWS_WITH(RpcServer(config, long_path), Catch::Contains("the limit is 107"));
 }
 
-TEST_CASE("connections over the limit get server_busy and are closed", "[daemon][server]") {
+TEST_CASE("over the connection limit: the longest waiting idle client makes room; all busy gives server_busy",
+          "[daemon][server]") {
   TempDir dir;
   Dispatcher dispatcher;
+  std::atomic<bool> release{false};
+  std::atomic<int> blocked{0};
+  dispatcher.add("block", [&](const json&, const RequestContext& ctx) {
+    ++blocked;
+    while (!release && !ctx.should_stop()) std::this_thread::sleep_for(milliseconds(1));
+    return json("released");
+  });
   ServerConfig config;
   config.socket_path = dir.file("s.sock");
   config.max_connections = 2;
+  config.threads = 2;
   RpcServer server(config, dispatcher);
   std::thread loop([&] { server.run(); });
   Connection a(config.socket_path);
   Connection b(config.socket_path);
-  CHECK(a.roundtrip(request(1, "status")).at("result").at("connections") == 2);
+  CHECK(b.roundtrip(request(1, "status")).at("result").at("connections") == 2);
+  CHECK(a.roundtrip(request(2, "status")).at("id") == 2);  // a is now the more recent one
+  // A third client: b, idle the longest, is told and closed; the new one is served.
   Connection c(config.socket_path);
-  const json busy = c.read_json();
+  CHECK(c.roundtrip(request(3, "status")).at("result").at("connections_evicted") == 1);
+  const json told = b.read_json();
+  CHECK(told.at("error").at("code") == rpc_code::server_busy);
+  CHECK(b.closed_by_peer_within(milliseconds(10000)));
+  CHECK(a.roundtrip(request(4, "status")).at("id") == 4);
+  // Both connections with a request running: nobody can be evicted, the newcomer is refused.
+  a.send(request(5, "block").dump() + "\n");
+  c.send(request(6, "block").dump() + "\n");
+  for (int i = 0; i < 10000 && blocked < 2; ++i) std::this_thread::sleep_for(milliseconds(1));
+  REQUIRE(blocked == 2);
+  Connection d(config.socket_path);
+  const json busy = d.read_json();
   CHECK(busy.at("error").at("code") == rpc_code::server_busy);
-  CHECK(c.closed_by_peer_within(milliseconds(10000)));
-  CHECK(b.roundtrip(request(2, "status")).at("id") == 2);
+  CHECK(d.closed_by_peer_within(milliseconds(10000)));
+  release = true;
+  CHECK(a.read_json().at("result") == "released");
+  CHECK(c.read_json().at("result") == "released");
   server.request_stop();
   loop.join();
 }

@@ -44,13 +44,9 @@ TEST_CASE("the service plans and lists what it could not load", "[service]") {
   json v = npm_request();
   v["actions"] = sol["actions"];
   v["z"] = sol["z"];
-  try {
-    serve_verify(*s, v);
-    FAIL("verified without policies");
-  } catch (const RequestError& e) {
-    CHECK(e.field() == "actions");
-    CHECK_THAT(e.what(), Catch::Contains("no trained policy"));
-  }
+  // Not the request's fault: the loaded store cannot roll these skills out.
+  REQUIRE_THROWS_AS(serve_verify(*s, v), Unavailable);
+  REQUIRE_THROWS_WITH(serve_verify(*s, v), Catch::Contains("no trained policy"));
   v["z"] = json::array({1.0});
   REQUIRE_THROWS_WITH(serve_verify(*s, v), Catch::Contains("z: expected an array of 6 numbers"));
   v["actions"] = {"fly"};

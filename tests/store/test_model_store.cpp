@@ -3,9 +3,13 @@
 
 #include <catch2/catch.hpp>
 
+#include <signal.h>
 #include <stdlib.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -724,4 +728,61 @@ TEST_CASE("store: random byte corruption is detected or harmless, never a crash"
   CAPTURE(silent);
   REQUIRE(silent.empty());
   REQUIRE(detected > 0);
+}
+
+TEST_CASE("store: temp files of killed writers are removed when the store is opened for writing", "[store]") {
+  TempDir dir;
+  // A model big enough that writing it takes a while, so that a kill lands inside a write.
+  Model big;
+  big.skill = "push";
+  std::vector<Axis> axes;
+  for (int k = 0; k < 8; ++k) axes.push_back(Axis::continuous("x" + std::to_string(k), -1.0, 1.0, 100));
+  const Grid grid(axes);
+  big.tensors["value"] = NamedTT{grid, random_tt(grid.sizes(), {1, 40, 40, 40, 40, 40, 40, 40, 1}, 3)};
+
+  const auto temps_of = [&](pid_t pid) {
+    std::set<std::string> out;
+    const std::string prefix = "push.h5.tmp." + std::to_string(pid) + ".";
+    for (const auto& name : dir_entries(dir.path()))
+      if (name.rfind(prefix, 0) == 0) out.insert(name);
+    return out;
+  };
+  // kill -9 of a writer in the middle of save_model: its temp file stays behind. The kill may land
+  // between two writes (no temp file then), so try a few writers.
+  std::set<std::string> stray;
+  for (int attempt = 0; attempt < 5 && stray.empty(); ++attempt) {
+    const pid_t child = ::fork();
+    REQUIRE(child >= 0);
+    if (child == 0) {  // the writer: never returns into the test runner
+      try {
+        for (;;) lsp::store::save_model(dir / "push.h5", big);
+      } catch (...) {
+      }
+      ::_exit(1);
+    }
+    for (int i = 0; i < 3000 && temps_of(child).empty(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    ::kill(child, SIGKILL);
+    int status = 0;
+    REQUIRE(::waitpid(child, &status, 0) == child);
+    stray = temps_of(child);
+  }
+  REQUIRE(stray.size() == 1);
+
+  // A live writer's temp file stays; one whose pid now belongs to a process that started after the
+  // file was last written (the pid was reused) goes, as does the killed writer's.
+  const std::string live = "pull.h5.tmp." + std::to_string(::getpid()) + ".1f";
+  const std::string reused = "pick.h5.tmp." + std::to_string(::getpid()) + ".2e";
+  write_bytes(dir / live, "x");
+  write_bytes(dir / reused, "x");
+  fs::last_write_time(dir / reused, fs::last_write_time(dir / reused) - std::chrono::hours(1));
+  write_bytes(dir / "notes.h5.tmp", "x");
+  const std::vector<fs::path> removed = lsp::store::remove_stale_temp_files(dir.path());
+  std::set<std::string> removed_names;
+  for (const auto& p : removed) removed_names.insert(p.filename().string());
+  CHECK(removed_names == std::set<std::string>{*stray.begin(), reused});
+  const std::set<std::string> left = dir_entries(dir.path());
+  CHECK(left.count(live) == 1);
+  CHECK(left.count("notes.h5.tmp") == 1);
+  CHECK(left.count(*stray.begin()) == 0);
+  REQUIRE_THROWS_WITH(lsp::store::remove_stale_temp_files(dir / "nope"), Contains("does not exist"));
 }

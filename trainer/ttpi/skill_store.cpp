@@ -146,6 +146,8 @@ std::vector<TrainOutcome> train_skills(const std::vector<std::string>& names, co
                                        const std::function<bool()>& stop_requested) {
   // Resolve every profile first so that a bad flag fails before any training.
   std::vector<TrainingProfile> profiles;
+  // Opening the store for writing: temp files of writers that were killed go first.
+  if (std::filesystem::is_directory(dir)) store::remove_stale_temp_files(dir);
   for (const auto& n : names) profiles.push_back(resolve_profile(n, request));
 
   struct Trained {
