@@ -87,6 +87,7 @@ int main(int argc, char** argv) {
       notify_service_manager("RELOADING=1");
       try {
         auto next = load_planner_state(load, state.get()->generation + 1);
+        check_reload(*state.get(), *next);
         nlohmann::json summary = load_summary(*next);
         state.set(std::move(next));
         notify_service_manager("READY=1\nSTATUS=serving generation " + std::to_string(state.get()->generation));

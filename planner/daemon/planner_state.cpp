@@ -181,25 +181,17 @@ std::shared_ptr<const PlannerState> load_planner_state(const PlannerStateOptions
     for (const auto& d : state->domains) dirs.push_back(d.dir);
     state->plan_service = make_plan_service(models, dirs);
     for (const auto& k : state->plan_service->skipped) spdlog::info("plan service: {}", k);
-    // A domain whose skills are not all in the store cannot be planned in: refuse the state, or under
-    // allow_partial report it (its plans then fail with not_ready).
-    std::vector<std::string> unplannable;
+    // A domain whose skills are not all in the store cannot be planned in: said at every load, listed
+    // under `skipped` and in `unplannable` (its plans fail with not_ready; see check_reload).
     for (const auto& [name, domain] : state->plan_service->domains) {
       const std::vector<std::string> missing = missing_skills(*state->plan_service, name);
       if (missing.empty()) continue;
       std::string files;
       for (const auto& m : missing) files += (files.empty() ? "" : ", ") + lsp::store::model_path(options.store_dir, m).string();
-      unplannable.push_back("domain '" + name + "': cannot be planned in: no model for its skill(s) (missing " + files + ")");
-    }
-    if (!unplannable.empty()) {
-      if (!options.allow_partial) {
-        std::string message = std::to_string(unplannable.size()) +
-                              " domain(s) lack trained skills (use --allow-partial to serve the rest):";
-        for (const auto& u : unplannable) message += "\n  " + u;
-        throw std::runtime_error(message);
-      }
-      for (const auto& u : unplannable) spdlog::warn("skipped: {}", u);
-      state->skipped.insert(state->skipped.end(), unplannable.begin(), unplannable.end());
+      const std::string why = "domain '" + name + "': cannot be planned in: no model for its skill(s) (missing " + files + ")";
+      spdlog::warn("{}", why);
+      state->skipped.push_back(why);
+      state->unplannable.push_back(name);
     }
   }
 #endif
@@ -207,6 +199,18 @@ std::shared_ptr<const PlannerState> load_planner_state(const PlannerStateOptions
   spdlog::info("loaded {} skill(s) from '{}' and {} domain(s) from '{}' (generation {})", state->skills.size(),
                options.store_dir.string(), state->domains.size(), options.domains_dir.string(), generation);
   return state;
+}
+
+void check_reload(const PlannerState& current, const PlannerState& next) {
+  if (next.options.allow_partial) return;
+  std::string lost;
+  for (const auto& name : next.unplannable)
+    if (std::find(current.unplannable.begin(), current.unplannable.end(), name) == current.unplannable.end())
+      for (const auto& why : next.skipped)
+        if (why.rfind("domain '" + name + "': cannot be planned in", 0) == 0) lost += "\n  " + why;
+  if (!lost.empty())
+    throw std::runtime_error("the new store would leave domain(s) that can be planned in now without a skill model "
+                             "(use --allow-partial to serve them anyway):" + lost);
 }
 
 nlohmann::json load_summary(const PlannerState& state) {

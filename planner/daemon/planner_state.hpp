@@ -61,8 +61,11 @@ struct PlannerState {
   PlannerStateOptions options;
   std::vector<LoadedSkill> skills;    ///< sorted by name
   std::vector<LoadedDomain> domains;  ///< sorted by name
-  /// "file: reason" for each file skipped under allow_partial.
+  /// "file: reason" for each file skipped under allow_partial, and "domain 'd': ..." for each domain
+  /// whose skills are not all in the store.
   std::vector<std::string> skipped;
+  /// The domains that cannot be planned in because a skill has no model (sorted).
+  std::vector<std::string> unplannable;
   std::chrono::system_clock::time_point loaded_at{};
   /// 1 for the state loaded at start, +1 per successful reload.
   std::uint64_t generation = 0;
@@ -80,6 +83,10 @@ struct PlannerState {
 /// exist, and std::runtime_error listing every file that failed (naming it and why) unless
 /// options.allow_partial.
 std::shared_ptr<const PlannerState> load_planner_state(const PlannerStateOptions& options, std::uint64_t generation);
+
+/// Refuses (std::runtime_error naming the domains and the missing files) a reload that would make a
+/// domain unplannable that `current` can plan in, unless next.options.allow_partial.
+void check_reload(const PlannerState& current, const PlannerState& next);
 
 /// {"generation", "skills": count, "domains": count, "skipped": [...]}: the reply to `reload`.
 nlohmann::json load_summary(const PlannerState& state);

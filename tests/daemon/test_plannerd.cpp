@@ -543,9 +543,10 @@ TEST_CASE("connections full of half lines do not lock a new client out", "[daemo
   }
   // Every slot is taken by a client that has not finished its line: a new client is served, in the
   // slot of the one that has waited longest, and so is the next.
+  std::vector<std::unique_ptr<Connection>> fresh;  // kept open: each newcomer needs a slot of its own
   for (int k = 0; k < 2; ++k) {
-    Connection fresh(d.socket());
-    const json r = fresh.roundtrip(request(1000 + k, "status"));
+    fresh.push_back(std::make_unique<Connection>(d.socket()));
+    const json r = fresh.back()->roundtrip(request(1000 + k, "status"));
     REQUIRE(r.is_object());
     CHECK(r.at("id") == 1000 + k);
     REQUIRE(r.contains("result"));

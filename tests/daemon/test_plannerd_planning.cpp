@@ -181,7 +181,7 @@ TEST_CASE("a store that lacks a skill: reload refused or reported, plans fail as
   write_synthetic_store(store);
   const json plan_npm = request(1, "plan", {{"domain", "npm"}, {"target", npm_target}, {"solutions", 1}});
 
-  SECTION("without --allow-partial: reload refused, the old state kept; start refused") {
+  SECTION("without --allow-partial: a reload that loses a domain is refused, the old state kept") {
     Daemon d(dir, dir.file("d.sock"), {}, store, LSP_DOMAINS_DIR);
     REQUIRE(d.start());
     Connection c(d.socket());
@@ -189,17 +189,21 @@ TEST_CASE("a store that lacks a skill: reload refused or reported, plans fail as
     std::filesystem::remove(lsp::store::model_path(store, "pull"));
     const json reload = c.roundtrip(request(2, "reload"));
     CHECK(code_of(reload) == rpc_code::reload_failed);
-    CHECK_THAT(message_of(reload), Catch::Contains("pull.h5") && Catch::Contains("npm"));
+    CHECK_THAT(message_of(reload), Catch::Contains("pull.h5") && Catch::Contains("npm") && Catch::Contains("--allow-partial"));
     const json still = c.roundtrip(plan_npm);
     INFO(still.dump());
     CHECK(still.at("result").at("solutions").size() == 1);
     d.process().signal(SIGTERM);
     REQUIRE(d.process().wait(milliseconds(10000)) == 0);
 
-    Daemon refused(dir, dir.file("d.sock"), {}, store, LSP_DOMAINS_DIR);
-    CHECK_FALSE(refused.start());
-    CHECK(refused.process().wait(milliseconds(10000)) == 1);
-    CHECK_THAT(refused.log(), Catch::Contains("pull.h5") && Catch::Contains("--allow-partial"));
+    // Started on such a store it serves, says so in its log and listings, and plans there are refused
+    // as not ready.
+    Daemon again(dir, dir.file("d.sock"), {}, store, LSP_DOMAINS_DIR);
+    REQUIRE(again.start());
+    Connection c2(again.socket());
+    CHECK_THAT(c2.roundtrip(request(3, "domains")).at("result").at("skipped").dump(), Catch::Contains("pull.h5"));
+    CHECK(code_of(c2.roundtrip(plan_npm)) == rpc_code::not_ready);
+    CHECK_THAT(again.log(), Catch::Contains("npm") && Catch::Contains("pull.h5"));
   }
 
   SECTION("with --allow-partial: the reload reports it and plans say the daemon is not ready") {

@@ -52,11 +52,17 @@ TEST_CASE("planner benchmark: families, final error, time to first solution", "[
   const char* only = std::getenv("LSP_BENCH_DOMAINS");
   const char* targets_env = std::getenv("LSP_BENCH_TARGETS");
   const int targets = targets_env && *targets_env ? std::max(1, std::atoi(targets_env)) : 10;
+  // LSP_BENCH_SOLUTIONS=N asks for N solutions per plan (default 5); LSP_BENCH_OPTIONS='{...}' overrides
+  // optimiser fields (make_optimizer), e.g. the CEM-MD convergence phase.
+  const char* solutions_env = std::getenv("LSP_BENCH_SOLUTIONS");
+  const char* options_env = std::getenv("LSP_BENCH_OPTIONS");
+  PlannerConfig config;
+  if (options_env && *options_env) config.optimizer_options = nlohmann::json::parse(options_env);
   for (const auto& [name, fam] : families) {
     if (only && *only && ("," + std::string(only) + ",").find("," + name + ",") == std::string::npos) continue;
     const PlanningDomain d = load_planning_domain(test::domains_dir() + "/" + name);
     std::mt19937_64 rng(1000);
-    std::vector<double> first, first_cpu, cpu, err;
+    std::vector<double> first, first_cpu, cpu, err, all_err;
     std::set<std::string> found;
     for (int i = 0; i < targets; ++i) {
       PlanQuery q;
@@ -64,13 +70,15 @@ TEST_CASE("planner benchmark: families, final error, time to first solution", "[
       q.target = test::random_target(d.geometry, rng, i % 2 == 0);
       q.symbolic_init = d.task.init;
       q.seed = static_cast<std::uint64_t>(i);
+      if (solutions_env && *solutions_env) q.solutions = std::max(1, std::atoi(solutions_env));
       const std::clock_t c0 = std::clock();
-      const PlanResult r = plan(d, lib, q);
+      const PlanResult r = plan(d, lib, q, config);
       cpu.push_back(1e3 * double(std::clock() - c0) / CLOCKS_PER_SEC);
       REQUIRE_FALSE(r.solutions.empty());
       first.push_back(r.stats.first_solution_ms);
       first_cpu.push_back(r.stats.first_solution_cpu_ms);
       err.push_back(r.solutions[0].evaluation.final_error);
+      for (const auto& s : r.solutions) all_err.push_back(s.evaluation.final_error);
       for (const auto& s : r.solutions) {
         CHECK(fam.count(join(s.actions)) == 1);
         found.insert(join(s.actions));
@@ -80,7 +88,8 @@ TEST_CASE("planner benchmark: families, final error, time to first solution", "[
     if (targets == 10) CHECK(found == fam);
     WARN(name << ": first solution median " << median(first) << " ms (p90 " << quantile(first, 0.9) << ", max "
               << *std::max_element(first.begin(), first.end()) << "); its thread CPU median " << median(first_cpu) << " ms (p90 "
-              << quantile(first_cpu, 0.9) << "); CPU per plan median " << median(cpu) << " ms; final error median " << median(err)
-              << " (max " << *std::max_element(err.begin(), err.end()) << ")");
+              << quantile(first_cpu, 0.9) << "); CPU per plan median " << median(cpu) << " ms (p90 " << quantile(cpu, 0.9)
+              << "); best solution's final error median " << median(err) << " (max " << *std::max_element(err.begin(), err.end())
+              << "), every solution's max " << *std::max_element(all_err.begin(), all_err.end()));
   }
 }
