@@ -1,5 +1,5 @@
 # planner/: PDDL, long-horizon geometry, optimisers, MCTS, LSP and STAP loops, daemon and client.
-foreach(dir pddl core daemon)
+foreach(dir pddl core execution daemon)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

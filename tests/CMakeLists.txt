@@ -11,7 +11,7 @@ function(lsp_add_test name)
   set_tests_properties(${name} PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2")
 endfunction()
 
-foreach(dir tt store skills policy trainer planner daemon)
+foreach(dir tt store skills policy sim trainer planner daemon)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

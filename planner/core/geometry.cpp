@@ -161,10 +161,15 @@ const OperatorSpec& DomainGeometry::op(const std::string& action) const {
 
 DomainGeometry parse_geometry(const nlohmann::json& j, const std::string& source) {
   if (!j.is_object()) fail(source, "(root)", "expected a JSON object");
-  static const std::set<std::string> top{"domain", "has_tool", "scene", "initial", "workspace", "success_error", "operators", "comment"};
+  static const std::set<std::string> top{"domain", "has_tool", "scene", "initial", "workspace", "success_error", "operators", "physics", "comment"};
   for (const auto& [k, v] : j.items())
-    if (!top.count(k)) fail(source, k, "unknown field; allowed: domain, has_tool, scene, initial, workspace, success_error, operators, comment");
+    if (!top.count(k))
+      fail(source, k, "unknown field; allowed: domain, has_tool, scene, initial, workspace, success_error, operators, physics, comment");
   DomainGeometry g;
+  if (j.contains("physics")) {
+    if (!j["physics"].is_object()) fail(source, "physics", "expected an object");
+    g.physics = j["physics"];
+  }
   if (!j.contains("domain") || !j["domain"].is_string()) fail(source, "domain", "missing or not a string");
   g.domain = j["domain"].get<std::string>();
   g.has_tool = j.value("has_tool", false);

@@ -115,6 +115,9 @@ struct DomainGeometry {
   double success_error = 0.05;
   /// Operator specs by PDDL action name.
   std::map<std::string, OperatorSpec> operators;
+  /// The "physics" section as written (masses, frictions, hand limits for simulated execution; read by
+  /// common/sim's parse_physics, not by the planner).
+  nlohmann::json physics = nlohmann::json::object();
 
   int dims() const { return has_tool ? kDimsTool : kDimsNoTool; }
   /// The spec of a lifted action; throws std::invalid_argument naming it and the known ones.

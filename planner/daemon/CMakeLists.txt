@@ -16,7 +16,7 @@ find_package(Threads REQUIRED)
 target_link_libraries(lsp_rpc PUBLIC nlohmann_json::nlohmann_json spdlog::spdlog Threads::Threads)
 
 # lsp-plan's plan/verify presentation (flags -> request, human text, SVG); no planner code.
-add_library(lsp_plan_client plan_args.cpp plan_explanation.cpp plan_format.cpp plan_svg.cpp)
+add_library(lsp_plan_client plan_args.cpp plan_explanation.cpp plan_format.cpp plan_svg.cpp execute_svg.cpp)
 target_include_directories(lsp_plan_client PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(lsp_plan_client PUBLIC nlohmann_json::nlohmann_json)
 
@@ -34,7 +34,7 @@ if(TARGET lsp_pddl)
 endif()
 # plan / verify: the planner core with its service (which needs common/policy for verification).
 if(TARGET lsp_planner AND TARGET lsp_policy AND TARGET lsp_store AND TARGET lsp_pddl)
-  target_link_libraries(lsp_planner_service PUBLIC lsp_planner)
+  target_link_libraries(lsp_planner_service PUBLIC lsp_planner lsp_execution)
   target_compile_definitions(lsp_planner_service PUBLIC LSP_HAVE_PLANNER=1)
 endif()
 

@@ -104,6 +104,45 @@ int main(int argc, char** argv) {
                      "Simulation step of every segment at which the disturbance acts, -1 (none) to 10000000")
       ->check(CLI::Range(-1, 10'000'000));
 
+  ExecuteCommand exec_command;
+  auto* execute = app.add_subcommand("execute", "Plan, then execute one solution in MuJoCo: each step's skill policy runs closed-loop "
+                                                "at 100 Hz on the simulated scene (500 Hz physics), with optional model mismatch, "
+                                                "observation noise, a push on the object and replanning. Prints per-step success, "
+                                                "residual, duration and distance from the plan, the replans and the executed final "
+                                                "error. Exit 5 if the execution did not reach the target");
+  {
+    PlanArgs& ea = exec_command.args;
+    execute->add_option("--domain", ea.domain, "Domain to plan in, as `lsp-plan domains` lists it (npm, ppm, pm)")->required();
+    execute->add_option("--target", ea.target, "Target object pose x,y,z,roll,pitch,yaw in m and rad (_ = not scored)");
+    execute->add_option("--target-tool", ea.target_tool, "Target tool pose x,y,yaw in m and rad (pm)");
+    execute->add_option("--initial", ea.initial, "Initial object pose x,y,z,roll,pitch,yaw in m and rad (default: the domain's)");
+    execute->add_option("--initial-ee", ea.initial_ee, "Initial end-effector pose in m and rad (default: the domain's)");
+    execute->add_option("--initial-tool", ea.initial_tool, "Initial tool pose x,y,yaw in m and rad (pm; default: the domain's)");
+    execute->add_option("--solutions", ea.solutions, "Solutions the planner looks for, 1-100 (default: the daemon's, 5)");
+    execute->add_option("--seed", ea.seed, "Planner seed, >= 0 (default 0)");
+    execute->add_option("--deadline-ms", ea.deadline_ms, "Deadline of planning and execution together, ms (default: the daemon's)");
+    execute->add_option("--solution", exec_command.solution, "Which solution to execute, 1-based, 1-100")
+        ->check(CLI::Range(1, 100))->capture_default_str();
+    execute->add_option("--friction-scale", exec_command.friction_scale, "Multiply every contact friction, (0, 10] (default 1)");
+    execute->add_option("--mass-scale", exec_command.mass_scale, "Multiply the object's and hook's mass, (0, 10] (default 1)");
+    execute->add_option("--observation-noise", exec_command.observation_noise,
+                        "Std. dev. of Gaussian noise on observed positions (m) and angles (rad), 0-0.1 (default 0)");
+    execute->add_option("--push-force", exec_command.push_force, "Push the object with this force fx,fy,fz in N (|f| <= 100; default none)");
+    execute->add_option("--push-start", exec_command.push_start_s, "... starting at this execution time, s")->capture_default_str();
+    execute->add_option("--push-duration", exec_command.push_duration_s, "... for this long, s, 0-60")->capture_default_str();
+    execute->add_option("--perturbation-seed", exec_command.perturbation_seed, "Seed of the observation noise, >= 0 (default 0)");
+    execute->add_option("--replan", exec_command.replan, "Replans allowed when the scene is off the plan by more than the domain's "
+                                                         "replan_error, 0-20 (0: off)")
+        ->check(CLI::Range(0, 20))->capture_default_str();
+    execute->add_option("--horizon", exec_command.horizon_s, "Longest a skill segment may run, simulated s, (0, 600] (default 20)");
+    execute->add_option("--svg", exec_command.svg_path, "Write the executed trajectory (object footprint and hand path per skill, "
+                                                        "disturbance marked; top and side views) to this SVG file");
+    execute->add_flag("--json", options.json, "Print the daemon's result JSON unchanged");
+  }
+  std::string scene_domain;
+  auto* scene = app.add_subcommand("scene", "Print the MuJoCo model (MJCF) of a domain's scene, for MuJoCo's own viewer");
+  scene->add_option("--domain", scene_domain, "Domain (npm, ppm, pm)")->required();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -112,7 +151,7 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     // One line naming the flag and what it accepts (CLI11's message), then exit 2.
-    std::cerr << "lsp-plan: " << e.what() << " (see lsp-plan " << (plan->parsed() ? "plan " : verify->parsed() ? "verify " : "")
+    std::cerr << "lsp-plan: " << e.what() << " (see lsp-plan " << (plan->parsed() ? "plan " : verify->parsed() ? "verify " : execute->parsed() ? "execute " : "")
               << "--help)\n";
     return exit_code::usage;
   }
@@ -125,5 +164,7 @@ int main(int argc, char** argv) {
   if (raw->parsed()) return run_raw(options, raw_method, std::cin, std::cout, std::cerr);
   if (plan->parsed()) return run_plan(options, plan_command, std::cout, std::cerr);
   if (verify->parsed()) return run_verify(options, plan_command, std::cout, std::cerr);
+  if (execute->parsed()) return run_execute(options, exec_command, std::cout, std::cerr);
+  if (scene->parsed()) return run_scene(options, scene_domain, std::cout, std::cerr);
   return exit_code::usage;
 }

@@ -11,6 +11,7 @@
 #include <sstream>
 #include <thread>
 
+#include "planner/daemon/execute_svg.hpp"
 #include "planner/daemon/load_generator.hpp"
 #include "planner/daemon/plan_format.hpp"
 #include "planner/daemon/plan_svg.hpp"
@@ -74,6 +75,12 @@ bool is_notification(const nlohmann::json& request) {
     return !request.empty() &&
            std::all_of(request.begin(), request.end(), [](const nlohmann::json& r) { return is_notification(r); });
   return request.is_object() && request.contains("method") && !request.contains("id");
+}
+
+std::string join_names(const nlohmann::json& names) {
+  std::string s;
+  for (const auto& n : names) s += (s.empty() ? "" : " -> ") + n.get<std::string>();
+  return s;
 }
 
 // The plan request for the flags; a bad flag is a usage error.
@@ -255,6 +262,71 @@ int run_verify(const ClientOptions& options, const PlanCommand& command, std::os
     } catch (const std::exception& e) {
       throw bad_reply("verify", e);
     }
+  });
+}
+
+int run_execute(const ClientOptions& options, const ExecuteCommand& command, std::ostream& out, std::ostream& err) {
+  return guarded(err, [&] {
+    nlohmann::json request = checked_plan_request(command.args);
+    request["solution"] = command.solution;
+    if (command.friction_scale) request["friction_scale"] = *command.friction_scale;
+    if (command.mass_scale) request["mass_scale"] = *command.mass_scale;
+    if (command.observation_noise) request["observation_noise"] = *command.observation_noise;
+    if (command.horizon_s) request["horizon_s"] = *command.horizon_s;
+    if (command.perturbation_seed) request["perturbation_seed"] = *command.perturbation_seed;
+    if (!command.push_force.empty()) {
+      nlohmann::json f;
+      try {
+        f = parse_pose(command.push_force, 3, "--push-force", "fx,fy,fz in N", false);
+      } catch (const std::invalid_argument& e) {
+        throw ClientFailure(exit_code::usage, e.what());
+      }
+      request["push"] = {{"force", f}, {"start_s", command.push_start_s}, {"duration_s", command.push_duration_s}};
+    }
+    request["replan"] = command.replan;
+    request["samples"] = !command.svg_path.empty() || options.json;
+    const nlohmann::json r = call_daemon(options, "execute", request);
+    try {
+      if (options.json) {
+        out << r.dump() << "\n";
+      } else {
+        const auto& plan = r.at("plan");
+        out << "executed in MuJoCo: " << join_names(plan.at("actions")) << "\n";
+        std::vector<std::vector<std::string>> rows;
+        int k = 0;
+        for (const auto& s : r.at("steps"))
+          rows.push_back({std::to_string(++k), s.at("action").get<std::string>(), s.at("skill").get<std::string>(),
+                          s.at("success").get<bool>() ? "yes" : "no", fixed(s.at("residual").get<double>(), 4),
+                          fixed(s.at("duration_s").get<double>(), 2), fixed(s.at("off_plan").get<double>(), 4), std::to_string(s.at("plan").get<int>())});
+        print_table(out, {"step", "action", "skill", "success", "residual", "time_s", "off_plan", "plan"}, rows);
+        for (const auto& p : r.at("replans"))
+          out << "replan after step " << p.at("after_step").get<int>() << " (off the plan by " << fixed(p.at("off_plan").get<double>(), 4)
+              << "): " << (p.at("actions").empty() ? std::string("no plan found, kept the old one") : join_names(p.at("actions"))) << "\n";
+        const double sim = r.at("sim_s").get<double>(), wall = r.at("wall_ms").get<double>();
+        out << "final error " << fixed(r.at("final_error").get<double>(), 4) << " (planned " << fixed(plan.at("final_error").get<double>(), 4)
+            << "): " << (r.at("success").get<bool>() ? "reached" : "not reached");
+        if (!r.at("failure").get<std::string>().empty()) out << " (" << r.at("failure").get<std::string>() << ")";
+        out << "\nsimulated " << fixed(sim, 2) << " s in " << fixed(wall, 0) << " ms of wall time (" << fixed(sim / std::max(wall * 1e-3, 1e-9), 1)
+            << "x real time)\n";
+      }
+      if (!command.svg_path.empty()) {
+        write_text_file(command.svg_path, execute_svg(r, command.args.domain + ": executed plan"), "--svg");
+        (options.json ? err : out) << (options.json ? "lsp-plan: " : "") << "drawing: " << command.svg_path << "\n";
+      }
+      return r.at("success").get<bool>() ? exit_code::ok : exit_code::not_reached;
+    } catch (const ClientFailure&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw bad_reply("execute", e);
+    }
+  });
+}
+
+int run_scene(const ClientOptions& options, const std::string& domain, std::ostream& out, std::ostream& err) {
+  return guarded(err, [&] {
+    const nlohmann::json r = call_daemon(options, "scene", {{"domain", domain}});
+    out << r.at("mjcf").get<std::string>();
+    return exit_code::ok;
   });
 }
 

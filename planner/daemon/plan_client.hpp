@@ -91,6 +91,32 @@ int run_plan(const ClientOptions& options, const PlanCommand& command, std::ostr
 /// prints per-step success and the final error. Exit 0 if verified, not_reached if not.
 int run_verify(const ClientOptions& options, const PlanCommand& command, std::ostream& out, std::ostream& err);
 
+/// What `lsp-plan execute` is asked beyond the plan flags.
+struct ExecuteCommand {
+  PlanArgs args;
+  /// Which solution to execute, 1-based; [1, 100].
+  int solution = 1;
+  /// The `execute` request's own fields (planner/execution/execute_request.hpp), as given.
+  std::optional<double> friction_scale, mass_scale, observation_noise, horizon_s;
+  std::optional<long long> perturbation_seed;
+  /// Push on the object: "fx,fy,fz" N; at push_start_s for push_duration_s.
+  std::string push_force;
+  double push_start_s = 1.0;
+  double push_duration_s = 0.5;
+  /// Replans allowed, [0, 20].
+  int replan = 0;
+  /// Write the executed trajectory drawing (execute_svg.hpp) here; empty: none.
+  std::string svg_path;
+};
+
+/// Plans and executes one solution in MuJoCo (the daemon's `execute`), prints the per-step table
+/// (success, residual, duration, distance from the plan), the replans and the executed final error,
+/// or with --json the result; writes the SVG when asked. Exit 0 if the execution reached the target,
+/// not_reached if not.
+int run_execute(const ClientOptions& options, const ExecuteCommand& command, std::ostream& out, std::ostream& err);
+/// Prints the MuJoCo model (MJCF) of a domain's scene.
+int run_scene(const ClientOptions& options, const std::string& domain, std::ostream& out, std::ostream& err);
+
 int run_status(const ClientOptions& options, std::ostream& out, std::ostream& err);
 int run_skills(const ClientOptions& options, std::ostream& out, std::ostream& err);
 int run_domains(const ClientOptions& options, std::ostream& out, std::ostream& err);

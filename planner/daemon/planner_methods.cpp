@@ -4,6 +4,7 @@
 #include "planner/daemon/rpc_error.hpp"
 #if LSP_HAVE_PLANNER
 #include "planner/core/service.hpp"
+#include "planner/execution/execute_request.hpp"
 #endif
 
 namespace lsp::planner {
@@ -89,6 +90,25 @@ void add_planner_methods(Dispatcher& dispatcher, const Snapshot<PlannerState>& s
         return guarded(ctx, [&] { return serve_verify(service(*s), params, ctx.stop_callback()); });
       },
       planning_limits);
+  // execute: plans, then runs the plan in MuJoCo, at most ten minutes; the deadline and a disconnect
+  // stop planning and execution alike, and a stopped execution answers with the deadline or
+  // cancellation error rather than a partial result.
+  constexpr MethodLimits execution_limits{600000};
+  dispatcher.add(
+      "execute",
+      [&state, service, guarded](const nlohmann::json& params, const RequestContext& ctx) {
+        const auto s = current(state);
+        return guarded(ctx, [&] {
+          nlohmann::json out = serve_execute(service(*s), params, ctx.stop_callback(), ctx.remaining_ms());
+          ctx.check();
+          return out;
+        });
+      },
+      execution_limits);
+  dispatcher.add("scene", [&state, service, guarded](const nlohmann::json& params, const RequestContext& ctx) {
+    const auto s = current(state);
+    return guarded(ctx, [&] { return serve_scene(service(*s), params); });
+  });
 #endif
 }
 

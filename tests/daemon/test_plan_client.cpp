@@ -478,6 +478,52 @@ TEST_CASE("lsp-plan plan and verify against a real daemon with a tiny trained st
   CHECK((vrc == 0 || vrc == 5));
   CHECK_THAT(out, Contains("npm solution 1") && Contains("executed final error") && Contains(plan["solutions"][0]["actions"][0].get<std::string>()));
 
+  // Execute in MuJoCo: the per-step table and the final error; exit 0 if reached, 5 if not (tiny
+  // policies may not). The drawing is well formed, with the executed footprints and the hand path.
+  std::vector<std::string> exec{"execute"};
+  exec.insert(exec.end(), npm.begin(), npm.end());
+  std::vector<std::string> exec_svg = exec;
+  exec_svg.insert(exec_svg.end(), {"--svg", dir.file("exec.svg"), "--horizon", "8"});
+  const int erc = lsp_plan(exec_svg, &out, &err);
+  INFO(out + err);
+  CHECK((erc == 0 || erc == 5));
+  CHECK_THAT(out, Contains("executed in MuJoCo") && Contains("final error") && Contains("x real time") &&
+                      Contains(plan["solutions"][0]["actions"][0].get<std::string>()));
+  const auto esvg = parse_xml(read_file(dir.file("exec.svg")));
+  check_inside_viewbox(esvg);
+  const auto count_class = [&](const std::string& cls) {
+    return std::count_if(esvg.begin(), esvg.end(), [&](const auto& e) { return e.attrs.count("class") && e.attrs.at("class") == cls; });
+  };
+  CHECK(count_class("footprint") >= 2);
+  CHECK(count_class("side-footprint") >= 2);
+  CHECK(count_class("hand-path") >= 2);
+  // Perturbations are seeded: the same request gives the same execution, another seed another one.
+  std::vector<std::string> noisy = exec;
+  noisy.insert(noisy.end(), {"--observation-noise", "0.002", "--perturbation-seed", "3", "--horizon", "3", "--json"});
+  CHECK((lsp_plan(noisy, &out, &err) == 0 || !out.empty()));
+  const json first = json::parse(out);
+  CHECK((lsp_plan(noisy, &out, &err) == 0 || !out.empty()));
+  const json second = json::parse(out);
+  CHECK(first.at("final_error") == second.at("final_error"));
+  CHECK(first.at("samples") == second.at("samples"));
+  // Bad input names the field; a deadline ends the request with the daemon's deadline error.
+  std::vector<std::string> bad = exec;
+  bad.insert(bad.end(), {"--push-force", "1e9,0,0"});
+  CHECK(lsp_plan(bad, &out, &err) == 1);
+  CHECK_THAT(err, Contains("push.force"));
+  bad = exec;
+  bad.insert(bad.end(), {"--friction-scale", "-1"});
+  CHECK(lsp_plan(bad, &out, &err) == 1);
+  CHECK_THAT(err, Contains("friction_scale"));
+  bad = exec;
+  bad.insert(bad.end(), {"--deadline-ms", "30", "--horizon", "60"});
+  CHECK(lsp_plan(bad, &out, &err) == 1);
+  CHECK_THAT(err, Contains("deadline"));
+  CHECK(lsp_plan({"scene", "--domain", "npm"}, &out, &err) == 0);
+  CHECK_THAT(out, Contains("<mujoco model=\"lsp_npm\"") && Contains("name=\"wall\"") && Contains("name=\"object\""));
+  CHECK(lsp_plan({"scene", "--domain", "nowhere"}, &out, &err) == 1);
+  CHECK_THAT(err, Contains("nowhere"));
+
   // Input errors: one line naming the flag, exit 2; a domain the daemon lacks: its error, exit 1.
   CHECK(lsp_plan({"plan", "--domain", "npm", "--target", "0.5,0.2"}, &out, &err) == 2);
   CHECK_THAT(err, Contains("--target: expected 6 comma-separated numbers"));

@@ -1,0 +1,192 @@
+#include "common/sim/executor.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <stdexcept>
+
+namespace lsp::sim {
+namespace {
+
+std::string range_error(const char* field, double v, const char* range) {
+  return std::string(field) + ": " + std::to_string(v) + " is outside " + range;
+}
+
+}  // namespace
+
+void Perturbation::validate() const {
+  if (!(friction_scale > 0 && friction_scale <= 10)) throw std::invalid_argument(range_error("friction_scale", friction_scale, "(0, 10]"));
+  if (!(mass_scale > 0 && mass_scale <= 10)) throw std::invalid_argument(range_error("mass_scale", mass_scale, "(0, 10]"));
+  if (!(observation_noise >= 0 && observation_noise <= 0.1))
+    throw std::invalid_argument(range_error("observation_noise", observation_noise, "[0, 0.1]"));
+  if (!push_force_n.allFinite() || push_force_n.norm() > 100)
+    throw std::invalid_argument("push_force: |f| = " + std::to_string(push_force_n.norm()) + " N is outside [0, 100] N");
+  if (!std::isfinite(push_start_s) || push_start_s > 1e4) throw std::invalid_argument(range_error("push_start", push_start_s, "[-1, 1e4] s"));
+  if (!(push_duration_s >= 0 && push_duration_s <= 60)) throw std::invalid_argument(range_error("push_duration", push_duration_s, "[0, 60] s"));
+}
+
+Executor::Executor(SimWorld& world, const Perturbation& p) : world_(world), pert_(p), rng_(p.seed) {
+  pert_.validate();
+  if (p.friction_scale != 1.0) world_.scale_friction(p.friction_scale);
+  if (p.mass_scale != 1.0) world_.scale_mass(p.mass_scale);
+  const PhysicsSpec& ph = world_.spec().physics;
+  substeps_ = std::max(1, static_cast<int>(std::lround(ph.control_period_s / ph.timestep_s)));
+  target_ = world_.hand();
+  next_sample_ = world_.time();
+}
+
+Observation Executor::truth() const {
+  Observation o;
+  o.object = world_.object_pose();
+  o.tool = world_.tool_pose();
+  o.hand = world_.hand();
+  return o;
+}
+
+Observation Executor::observe() {
+  Observation o = truth();
+  if (pert_.observation_noise > 0) {
+    const double s = pert_.observation_noise;
+    for (int i = 0; i < 6; ++i) o.object(i) += s * normal_(rng_);
+    if (world_.spec().has_tool)
+      for (int i = 0; i < 3; ++i) o.tool(i) += s * normal_(rng_);
+  }
+  return o;
+}
+
+bool Executor::advance(const HandPose& target, const Eigen::Matrix<double, 5, 1>& velocity) {
+  if (!failure_.empty()) return false;
+  if (stop_ && stop_()) {
+    failure_ = "stopped";
+    return false;
+  }
+  target_ = target;
+  world_.command_hand(target, velocity);
+  const double t = world_.time();
+  const bool pushing = pert_.push_start_s >= 0 && t >= pert_.push_start_s && t < pert_.push_start_s + pert_.push_duration_s;
+  world_.set_object_force(pushing ? pert_.push_force_n : Eigen::Vector3d::Zero());
+  world_.step(substeps_);
+  if (world_.time() + 1e-9 >= next_sample_) {
+    Sample s;
+    s.t = world_.time();
+    s.step = step_;
+    s.skill = skill_;
+    s.object = world_.object_pose();
+    s.hand = world_.hand().pose6();
+    s.tool = world_.tool_pose();
+    s.disturbed = pushing;
+    samples_.push_back(std::move(s));
+    next_sample_ += sample_period_s;
+  }
+  const std::string f = world_.fault();
+  if (!f.empty()) {
+    failure_ = "fault: " + f;
+    return false;
+  }
+  return true;
+}
+
+bool Executor::grip(double opening, double wait_s) {
+  world_.command_gripper(opening);
+  const HandPose hold = target_;
+  const double dt = world_.spec().physics.control_period_s;
+  for (double t = 0; t < wait_s; t += dt)
+    if (!advance(hold, Eigen::Matrix<double, 5, 1>::Zero())) return false;
+  return true;
+}
+
+bool Executor::move_straight(const HandPose& to, double speed) {
+  const double dt = world_.spec().physics.control_period_s;
+  const HandPose from = target_;
+  const double rate = world_.spec().physics.max_rate;
+  const double dist = (to.position - from.position).norm();
+  const double turn = std::max(std::abs(to.yaw - from.yaw), std::abs(to.pitch - from.pitch));
+  const double duration = std::max(dist / speed, turn / (0.5 * rate));
+  const int n = std::max(1, static_cast<int>(std::ceil(duration / dt)));
+  Eigen::Matrix<double, 5, 1> v;
+  v << (to.position - from.position) / (n * dt), (to.yaw - from.yaw) / (n * dt), (to.pitch - from.pitch) / (n * dt);
+  for (int k = 1; k <= n; ++k) {
+    const double a = static_cast<double>(k) / n;
+    HandPose h;
+    h.position = from.position + a * (to.position - from.position);
+    h.yaw = from.yaw + a * (to.yaw - from.yaw);
+    h.pitch = from.pitch + a * (to.pitch - from.pitch);
+    if (!advance(h, k < n ? v : Eigen::Matrix<double, 5, 1>::Zero())) return false;
+  }
+  // Let the impedance catch up (bounded: a blocked hand does not hang the run).
+  for (int k = 0; k < 100 && (world_.hand().position - to.position).norm() > 0.002; ++k)
+    if (!advance(to, Eigen::Matrix<double, 5, 1>::Zero())) return false;
+  return true;
+}
+
+bool Executor::transfer(const HandPose& target, double opening, bool grasp) {
+  const SceneSpec& sp = world_.spec();
+  const PhysicsSpec& ph = sp.physics;
+  const HandPose now = world_.hand();
+  target_ = now;
+  if (opening >= 0 && (world_.pads_touch_object() || world_.pads_touch_hook()) && world_.finger_opening() < opening) {
+    if (!grip(ph.finger_open_m, 0.3)) return false;
+  }
+  // Safe height: above the object and hook tops by the clearance, and not below either end.
+  const skills::Pose6 o = world_.object_pose();
+  const double top = o(2) + 0.5 * (skills::rotation_rpy(o(3), o(4), o(5)).cwiseAbs() * sp.object_size)(2);
+  double safe = std::max({now.position(2), target.position(2), top + ph.clearance_m});
+  if (sp.has_tool) safe = std::max(safe, sp.table_z + sp.hook_height + ph.clearance_m);
+  HandPose up = now;
+  up.position(2) = safe;
+  if (!move_straight(up, ph.transfer_speed)) return false;
+  if (opening >= 0) world_.command_gripper(opening);
+  HandPose over = target;
+  over.position(2) = safe;
+  if (!move_straight(over, ph.transfer_speed)) return false;
+  if (!move_straight(target, ph.transfer_speed)) return false;
+  if (grasp && !grip(0.0, 0.4)) return false;
+  return true;
+}
+
+SegmentResult Executor::run_segment(const skills::Skill& skill, const policy::PolicyFunction& policy, const SkillExecution& mapping,
+                                    const SegmentGoal& goal, double horizon_s) {
+  SegmentResult r;
+  const double t0 = world_.time();
+  const double dt = world_.spec().physics.control_period_s;
+  const int window = std::max(1, static_cast<int>(std::lround(0.5 / dt)));  // settle window: 0.5 s
+  std::deque<double> recent;
+  tt::PointBatch x(1, skill.state_grid().dims()), u;
+  skills::BoolArray ok(1);
+  Eigen::VectorXd s;
+  target_ = world_.hand();
+  while (true) {
+    const Observation obs = observe();
+    s = mapping.state(world_, obs, goal);
+    x.row(0) = s.transpose();
+    skill.success(x, ok);
+    const double res = mapping.residual(s);
+    recent.push_back(res);
+    if (static_cast<int>(recent.size()) > window) recent.pop_front();
+    if (ok(0) && (res < 1e-3 || (static_cast<int>(recent.size()) == window && recent.front() - res < 5e-4))) {
+      r.end = "settled";
+      break;
+    }
+    if (world_.time() - t0 >= horizon_s) {
+      r.end = "horizon";
+      break;
+    }
+    policy(x, u);
+    const Command cmd = mapping.command(world_, obs, goal, s, u.row(0).transpose(), dt, target_);
+    const bool going = cmd.transfer ? transfer(cmd.target, -1.0, false) : advance(cmd.target, cmd.velocity);
+    if (!going) {
+      r.end = failure_;
+      break;
+    }
+  }
+  // Report the true final state, not the noisy observation.
+  const Eigen::VectorXd final_state = mapping.state(world_, truth(), goal);
+  x.row(0) = final_state.transpose();
+  skill.success(x, ok);
+  r.success = ok(0) && failure_.empty();
+  r.residual = mapping.residual(final_state);
+  r.duration_s = world_.time() - t0;
+  return r;
+}
+
+}  // namespace lsp::sim

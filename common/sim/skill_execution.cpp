@@ -1,0 +1,263 @@
+#include "common/sim/skill_execution.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <stdexcept>
+
+#include "common/skills/skill.hpp"
+
+namespace lsp::sim {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kHalfPi = 0.5 * kPi;
+
+double unwrap_near(double a, double ref) { return ref + std::remainder(a - ref, 2.0 * kPi); }
+
+// World half extents of the object box at orientation (roll, pitch, yaw).
+Eigen::Vector3d half_extents(const SimWorld& w, const skills::Pose6& p) {
+  return 0.5 * (skills::rotation_rpy(p(3), p(4), p(5)).cwiseAbs() * w.spec().object_size);
+}
+
+Eigen::Vector3d planar_of(const Observation& o, SegmentGoal::Body b) {
+  if (b == SegmentGoal::Body::tool) return o.tool;
+  return {o.object(0), o.object(1), o.object(5)};
+}
+
+// A hand yaw whose closing axis (hand y = (-sin yaw, cos yaw)) is parallel to direction phi, nearest
+// `ref` (the pads are symmetric: phi - pi/2 and phi + pi/2 both do).
+double closing_yaw(double phi, double ref) {
+  const double a = unwrap_near(phi - kHalfPi, ref), b = unwrap_near(phi + kHalfPi, ref);
+  return std::abs(a - ref) <= std::abs(b - ref) ? a : b;
+}
+
+// Grasp from the top for dragging (pull) and pivoting: the pads reach from the top face down to their
+// full length, closing along `closing_dir` (world angle).
+HandPose top_grasp(const SimWorld& w, const skills::Pose6& obj, double closing_dir, const HandPose& near) {
+  const Eigen::Vector3d ext = half_extents(w, obj);
+  HandPose h;
+  h.position << obj(0), obj(1), obj(2) + ext(2) - pad_half_size(w.spec())(2);
+  h.yaw = closing_yaw(closing_dir, near.yaw);
+  h.pitch = 0.0;
+  return h;
+}
+
+double norm_pos_ang(const Eigen::VectorXd& s, int positions, int angles) {
+  double r2 = 0.0;
+  for (int i = 0; i < positions; ++i) r2 += s(i) * s(i);
+  for (int i = positions; i < positions + angles; ++i) r2 += skills::wrap_angle(s(i)) * skills::wrap_angle(s(i));
+  return std::sqrt(r2);
+}
+
+class PushExecution final : public SkillExecution {
+ public:
+  Eigen::VectorXd state(const SimWorld& w, const Observation& o, const SegmentGoal& g) const override {
+    const Eigen::Vector3d B = planar_of(o, g.body);
+    Eigen::VectorXd s(6);
+    s.head<3>() = skills::se2_in_frame(B, g.planar);
+    const Contact c = contact_of(w, o, B);
+    s(3) = c.gap, s(4) = c.p_y, s(5) = c.face;
+    return s;
+  }
+
+  Command command(const SimWorld& w, const Observation& o, const SegmentGoal& g, const Eigen::VectorXd& s, const Eigen::VectorXd& u,
+                  double dt, const HandPose& target) const override {
+    const Eigen::Vector3d B = planar_of(o, g.body);
+    const int f = std::clamp(static_cast<int>(std::lround(u(2))), 0, 3);
+    const double phi = B(2) + f * kHalfPi;
+    const Eigen::Vector2d n(std::cos(phi), std::sin(phi)), t(-std::sin(phi), std::cos(phi));
+    const Contact c = contact_of(w, o, B);
+    const double hw = half_width(w, f);
+    const bool at_face = c.face == f && c.gap > -0.005 && c.gap < 0.04 && std::abs(c.p_y) <= hw + 0.005 &&
+                         std::abs(o.hand.position(2) - o.object(2)) < 0.015;
+    Command cmd;
+    if (!at_face) {
+      // The model's face switch: the pusher moves to face f at the same p_y (clipped to the face) and a
+      // small gap; here by a transfer around the object.
+      const double py = std::clamp(s(4), -(hw - pad_half_size(w.spec())(0)), hw - pad_half_size(w.spec())(0));
+      const double back = half_depth(w, f) + w.spec().pusher_radius + 0.005;
+      cmd.target.position << B(0) - back * n(0) + py * t(0), B(1) - back * n(1) + py * t(1), o.object(2);
+      cmd.target.yaw = closing_yaw(phi, o.hand.yaw);
+      cmd.target.pitch = 0.0;
+      cmd.transfer = true;
+      return cmd;
+    }
+    const Eigen::Vector2d v = u(0) * n + u(1) * t;
+    HandPose base = target;
+    if ((target.position - o.hand.position).norm() > 0.02) base = o.hand;  // no wind-up when blocked
+    cmd.target = base;
+    cmd.target.position.head<2>() += v * dt;
+    cmd.target.position(2) = o.object(2);
+    cmd.target.yaw = closing_yaw(phi, o.hand.yaw);
+    cmd.target.pitch = 0.0;
+    cmd.velocity << v(0), v(1), 0.0, 0.0, 0.0;
+    return cmd;
+  }
+
+  double residual(const Eigen::VectorXd& s) const override { return norm_pos_ang(s, 2, 1); }
+
+ private:
+  struct Contact {
+    double gap = 0.0, p_y = 0.0;
+    int face = 0;
+  };
+  static double half_depth(const SimWorld& w, int f) { return 0.5 * w.spec().object_size(f % 2 == 0 ? 0 : 1); }
+  static double half_width(const SimWorld& w, int f) { return 0.5 * w.spec().object_size(f % 2 == 0 ? 1 : 0); }
+  // The pusher (grasp point) in the frame of the face it is most behind.
+  static Contact contact_of(const SimWorld& w, const Observation& o, const Eigen::Vector3d& B) {
+    const Eigen::Vector3d r = skills::se2_in_frame(Eigen::Vector3d(o.hand.position(0), o.hand.position(1), 0.0), B);
+    Contact c;
+    double best = -1e300;
+    for (int f = 0; f < 4; ++f) {
+      const double a = f * kHalfPi;
+      const double behind = -(r(0) * std::cos(a) + r(1) * std::sin(a));
+      if (behind > best) best = behind, c.face = f;
+    }
+    const double a = c.face * kHalfPi;
+    const double px = r(0) * std::cos(a) + r(1) * std::sin(a);
+    c.p_y = -r(0) * std::sin(a) + r(1) * std::cos(a);
+    c.gap = std::max(0.0, -px - half_depth(w, c.face) - w.spec().pusher_radius);
+    return c;
+  }
+};
+
+class PullExecution final : public SkillExecution {
+ public:
+  Eigen::VectorXd state(const SimWorld&, const Observation& o, const SegmentGoal& g) const override {
+    return skills::se2_in_frame(planar_of(o, g.body), g.planar);
+  }
+
+  Command command(const SimWorld& w, const Observation& o, const SegmentGoal& g, const Eigen::VectorXd&, const Eigen::VectorXd& u,
+                  double dt, const HandPose& target) const override {
+    const Eigen::Vector3d B = planar_of(o, g.body);
+    const double c = std::cos(g.planar(2)), s = std::sin(g.planar(2));
+    const Eigen::Vector2d v(c * u(0) - s * u(1), s * u(0) + c * u(1));
+    const double omega = u(2);
+    // The body's twist at the grasp point.
+    const Eigen::Vector2d r = o.hand.position.head<2>() - B.head<2>();
+    const Eigen::Vector2d vh = v + omega * Eigen::Vector2d(-r(1), r(0));
+    HandPose base = target;
+    if ((target.position - o.hand.position).norm() > 0.02) base = o.hand;
+    Command cmd;
+    cmd.target = base;
+    cmd.target.position.head<2>() += vh * dt;
+    cmd.target.yaw += omega * dt;
+    cmd.velocity << vh(0), vh(1), 0.0, omega, 0.0;
+    if (g.body == SegmentGoal::Body::object) {
+      const HandPose grasp = top_grasp(w, o.object, o.object(5) + kHalfPi, o.hand);
+      cmd.target.position(2) = grasp.position(2);
+    }
+    return cmd;
+  }
+
+  double residual(const Eigen::VectorXd& s) const override { return norm_pos_ang(s, 2, 1); }
+  bool needs_contact() const override { return true; }
+  HandPose contact(const SimWorld& w, const Observation& o, const SegmentGoal& g) const override {
+    if (g.body != SegmentGoal::Body::object) return o.hand;  // the hook is already held
+    // Grip across the object's narrower horizontal extent.
+    const Eigen::Vector3d ext = half_extents(w, o.object);
+    return top_grasp(w, o.object, o.object(5) + (ext(0) <= ext(1) ? 0.0 : kHalfPi), o.hand);
+  }
+  double gripper_opening(const SimWorld& w) const override { return w.spec().physics.finger_open_m; }
+};
+
+class PivotExecution final : public SkillExecution {
+ public:
+  Eigen::VectorXd state(const SimWorld&, const Observation& o, const SegmentGoal& g) const override {
+    Eigen::VectorXd s(2);
+    s << pivot_angle(g.pivot_start, o.object), g.beta_goal;
+    return s;
+  }
+
+  Command command(const SimWorld& w, const Observation& o, const SegmentGoal& g, const Eigen::VectorXd& s, const Eigen::VectorXd& u,
+                  double dt, const HandPose&) const override {
+    const double beta = std::clamp(s(0) + u(0) * dt, 0.0, kHalfPi);
+    Command cmd;
+    cmd.target = hand_at(w, g, beta, o.hand);
+    const HandPose now = hand_at(w, g, std::clamp(s(0), 0.0, kHalfPi), o.hand);
+    cmd.velocity.head<3>() = (cmd.target.position - now.position) / dt;
+    cmd.velocity(3) = (cmd.target.yaw - now.yaw) / dt;
+    cmd.velocity(4) = (cmd.target.pitch - now.pitch) / dt;
+    return cmd;
+  }
+
+  double residual(const Eigen::VectorXd& s) const override { return std::abs(s(0) - s(1)); }
+  bool needs_contact() const override { return true; }
+  HandPose contact(const SimWorld& w, const Observation& o, const SegmentGoal& g) const override { return hand_at(w, g, 0.0, o.hand); }
+  double gripper_opening(const SimWorld& w) const override { return w.spec().physics.finger_open_m; }
+
+ private:
+  // The hand holding the box at its top by the faces normal to world x, the box at angle beta of the
+  // model's kinematics: centre (wall distance, height) = pivot_box_centre(beta, l1, l2) from the
+  // wall-floor corner, orientation Rx(beta) R_start.
+  static HandPose hand_at(const SimWorld& w, const SegmentGoal& g, double beta, const HandPose& near) {
+    const Eigen::Vector3d ext = half_extents(w, g.pivot_start);
+    const double l1 = ext(1), l2 = ext(2);
+    const double cb = std::cos(beta), sb = std::sin(beta);
+    const Eigen::Vector3d centre(g.pivot_start(0), w.spec().wall_y - (l1 * cb + l2 * sb), w.spec().table_z + l1 * sb + l2 * cb);
+    const Eigen::Matrix3d Rx = skills::rotation_rpy(beta, 0.0, 0.0);
+    const Eigen::Vector3d grip = centre + Rx * Eigen::Vector3d(0.0, 0.0, l2 - pad_half_size(w.spec())(2));
+    const Eigen::Matrix3d R = Rx * skills::rotation_rpy(0.0, 0.0, closing_yaw(0.0, near.yaw));
+    return hand_pose_from(grip, R, near);
+  }
+};
+
+class VelocityExecution final : public SkillExecution {
+ public:
+  Eigen::VectorXd state(const SimWorld&, const Observation& o, const SegmentGoal& g) const override {
+    return skills::se3_in_frame(o.hand.pose6(), g.hand);
+  }
+
+  Command command(const SimWorld&, const Observation& o, const SegmentGoal& g, const Eigen::VectorXd& s, const Eigen::VectorXd& u,
+                  double dt, const HandPose&) const override {
+    const skills::Pose6 next = skills::se3_from_frame(skills::Pose6(s + dt * u), g.hand);
+    Command cmd;
+    cmd.target = hand_pose_from(next.head<3>(), skills::rotation_rpy(next(3), next(4), next(5)), o.hand);
+    cmd.velocity.head<3>() = (cmd.target.position - o.hand.position) / dt;
+    cmd.velocity(3) = (cmd.target.yaw - o.hand.yaw) / dt;
+    cmd.velocity(4) = (cmd.target.pitch - o.hand.pitch) / dt;
+    return cmd;
+  }
+
+  double residual(const Eigen::VectorXd& s) const override { return norm_pos_ang(s, 3, 3); }
+};
+
+const std::map<std::string, std::unique_ptr<SkillExecution>>& table() {
+  static const auto* t = [] {
+    auto* m = new std::map<std::string, std::unique_ptr<SkillExecution>>();
+    (*m)["push"] = std::make_unique<PushExecution>();
+    (*m)["pull"] = std::make_unique<PullExecution>();
+    (*m)["pivot"] = std::make_unique<PivotExecution>();
+    (*m)["pick"] = std::make_unique<VelocityExecution>();
+    (*m)["place"] = std::make_unique<VelocityExecution>();
+    return m;
+  }();
+  return *t;
+}
+
+}  // namespace
+
+double pivot_angle(const skills::Pose6& start, const skills::Pose6& now) {
+  const Eigen::Matrix3d R = skills::rotation_rpy(now(3), now(4), now(5)) * skills::rotation_rpy(start(3), start(4), start(5)).transpose();
+  return std::atan2(R(2, 1), R(1, 1));
+}
+
+const SkillExecution& skill_execution(const std::string& skill) {
+  const auto it = table().find(skill);
+  if (it == table().end()) {
+    std::string known;
+    for (const auto& [k, v] : table()) known += (known.empty() ? "" : ", ") + k;
+    throw std::invalid_argument("no execution mapping for skill '" + skill + "'; known: " + known);
+  }
+  return *it->second;
+}
+
+std::vector<std::string> executable_skills() {
+  std::vector<std::string> out;
+  for (const auto& [k, v] : table()) out.push_back(k);
+  return out;
+}
+
+}  // namespace lsp::sim

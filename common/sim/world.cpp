@@ -1,0 +1,279 @@
+#include "common/sim/world.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <mutex>
+#include <stdexcept>
+
+#include <mujoco/mujoco.h>
+#include <spdlog/spdlog.h>
+
+namespace lsp::sim {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+int id_of(const mjModel* m, mjtObj type, const char* name) {
+  const int id = mj_name2id(m, type, name);
+  if (id < 0) throw std::runtime_error(std::string("sim: the generated model has no '") + name + "'");
+  return id;
+}
+
+// MuJoCo reports warnings through a global callback; route them to the log once instead of stderr.
+void install_warning_handler() {
+  static std::once_flag once;
+  std::call_once(once, [] { mju_user_warning = [](const char* msg) { spdlog::debug("mujoco: {}", msg); }; });
+}
+
+// Nearest angle to `ref` equal to a modulo 2 pi.
+double unwrap_near(double a, double ref) { return ref + std::remainder(a - ref, 2.0 * kPi); }
+
+Eigen::Matrix3d quat_to_matrix(const double* q) {
+  double R[9];
+  mju_quat2Mat(R, q);
+  Eigen::Matrix3d M;
+  M << R[0], R[1], R[2], R[3], R[4], R[5], R[6], R[7], R[8];
+  return M;
+}
+
+void matrix_to_quat(const Eigen::Matrix3d& M, double* q) {
+  double R[9] = {M(0, 0), M(0, 1), M(0, 2), M(1, 0), M(1, 1), M(1, 2), M(2, 0), M(2, 1), M(2, 2)};
+  mju_mat2Quat(q, R);
+}
+
+}  // namespace
+
+skills::Pose6 HandPose::pose6() const {
+  skills::Pose6 p;
+  p << position, 0.0, pitch, yaw;
+  return p;
+}
+
+HandPose hand_pose_from(const Eigen::Vector3d& position, const Eigen::Matrix3d& R, const HandPose& near) {
+  // Rz(y) Ry(p) e_z = (cos y sin p, sin y sin p, cos p): the approach axis fixes both angles unless it
+  // is vertical, where the yaw comes from the hand's x axis.
+  const Eigen::Vector3d a = R.col(2);
+  const double s = std::hypot(a(0), a(1));
+  HandPose h;
+  h.position = position;
+  if (s < 1e-9) {
+    h.pitch = a(2) > 0 ? 0.0 : kPi;
+    h.yaw = std::atan2(R(1, 0), R(0, 0));
+  } else {
+    h.pitch = std::atan2(s, a(2));
+    h.yaw = std::atan2(a(1), a(0));
+  }
+  // The other solution: yaw + pi, -pitch. Keep the one nearer the current joints.
+  const double y1 = unwrap_near(h.yaw, near.yaw), y2 = unwrap_near(h.yaw + kPi, near.yaw);
+  const double c1 = std::abs(y1 - near.yaw) + std::abs(h.pitch - near.pitch);
+  const double c2 = std::abs(y2 - near.yaw) + std::abs(-h.pitch - near.pitch);
+  if (c2 < c1) {
+    h.yaw = y2;
+    h.pitch = -h.pitch;
+  } else {
+    h.yaw = y1;
+  }
+  return h;
+}
+
+SimWorld::SimWorld(const SceneSpec& spec) : spec_(spec) {
+  install_warning_handler();
+  const std::string xml = mjcf(spec_);
+  auto vfs = std::make_unique<mjVFS>();
+  mj_defaultVFS(vfs.get());
+  const char* file = "lsp_scene.xml";
+  if (mj_makeEmptyFileVFS(vfs.get(), file, static_cast<int>(xml.size())) != 0) throw std::runtime_error("sim: MuJoCo VFS is full");
+  const int i = mj_findFileVFS(vfs.get(), file);
+  std::memcpy(vfs->filedata[i], xml.data(), xml.size());
+  char err[1000] = "";
+  m_ = mj_loadXML(file, vfs.get(), err, sizeof(err));
+  mj_deleteVFS(vfs.get());
+  if (!m_) throw std::runtime_error(std::string("sim: MuJoCo could not load the scene: ") + err);
+  d_ = mj_makeData(m_);
+  obj_body_ = id_of(m_, mjOBJ_BODY, names::kObject);
+  const int oj = m_->body_jntadr[obj_body_];
+  obj_qpos_ = m_->jnt_qposadr[oj];
+  obj_dof_ = m_->jnt_dofadr[oj];
+  obj_geom_ = id_of(m_, mjOBJ_GEOM, "object");
+  if (spec_.has_tool) {
+    hook_body_ = id_of(m_, mjOBJ_BODY, names::kHook);
+    const int tj = m_->body_jntadr[hook_body_];
+    tool_qpos_ = m_->jnt_qposadr[tj];
+    tool_dof_ = m_->jnt_dofadr[tj];
+    hook_geom_[0] = id_of(m_, mjOBJ_GEOM, "hook_handle");
+    hook_geom_[1] = id_of(m_, mjOBJ_GEOM, "hook_bar");
+  }
+  for (int j = 0; j < 5; ++j) {
+    const int jid = id_of(m_, mjOBJ_JOINT, names::kHandJoints[j]);
+    hand_qpos_[j] = m_->jnt_qposadr[jid];
+    hand_dof_[j] = m_->jnt_dofadr[jid];
+    act_pos_[j] = id_of(m_, mjOBJ_ACTUATOR, (std::string(names::kHandJoints[j]) + "_pos").c_str());
+    act_vel_[j] = id_of(m_, mjOBJ_ACTUATOR, (std::string(names::kHandJoints[j]) + "_vel").c_str());
+  }
+  for (int f = 0; f < 2; ++f) {
+    finger_qpos_[f] = m_->jnt_qposadr[id_of(m_, mjOBJ_JOINT, names::kFingers[f])];
+    act_finger_[f] = id_of(m_, mjOBJ_ACTUATOR, names::kFingers[f]);
+  }
+  pad_geom_[0] = id_of(m_, mjOBJ_GEOM, "pad_left");
+  pad_geom_[1] = id_of(m_, mjOBJ_GEOM, "pad_right");
+  mj_forward(m_, d_);
+}
+
+SimWorld::~SimWorld() {
+  if (d_) mj_deleteData(d_);
+  if (m_) mj_deleteModel(m_);
+}
+
+double SimWorld::time() const { return d_->time; }
+
+void SimWorld::set_object_pose(const skills::Pose6& p) {
+  double* q = d_->qpos + obj_qpos_;
+  q[0] = p(0), q[1] = p(1), q[2] = p(2);
+  matrix_to_quat(skills::rotation_rpy(p(3), p(4), p(5)), q + 3);
+  for (int k = 0; k < 6; ++k) d_->qvel[obj_dof_ + k] = 0.0;
+  mj_forward(m_, d_);
+}
+
+void SimWorld::set_tool_pose(const Eigen::Vector3d& t) {
+  if (tool_qpos_ < 0) throw std::invalid_argument("sim: the scene has no hook");
+  double* q = d_->qpos + tool_qpos_;
+  q[0] = t(0), q[1] = t(1), q[2] = spec_.table_z;
+  matrix_to_quat(skills::rotation_rpy(0, 0, t(2)), q + 3);
+  for (int k = 0; k < 6; ++k) d_->qvel[tool_dof_ + k] = 0.0;
+  mj_forward(m_, d_);
+}
+
+void SimWorld::set_hand(const HandPose& h, double opening) {
+  const double q[5] = {h.position(0), h.position(1), h.position(2), h.yaw, h.pitch};
+  for (int j = 0; j < 5; ++j) {
+    d_->qpos[hand_qpos_[j]] = q[j];
+    d_->qvel[hand_dof_[j]] = 0.0;
+    d_->ctrl[act_pos_[j]] = q[j];
+    d_->ctrl[act_vel_[j]] = 0.0;
+  }
+  for (int f = 0; f < 2; ++f) {
+    d_->qpos[finger_qpos_[f]] = opening;
+    d_->ctrl[act_finger_[f]] = opening;
+  }
+  mj_forward(m_, d_);
+}
+
+skills::Pose6 SimWorld::object_pose() const {
+  const double* q = d_->qpos + obj_qpos_;
+  skills::Pose6 p;
+  p.head<3>() << q[0], q[1], q[2];
+  p.tail<3>() = skills::rpy_of(quat_to_matrix(q + 3));
+  return p;
+}
+
+Eigen::Vector3d SimWorld::tool_pose() const {
+  if (tool_qpos_ < 0) return Eigen::Vector3d::Zero();
+  const double* q = d_->qpos + tool_qpos_;
+  const Eigen::Matrix3d R = quat_to_matrix(q + 3);
+  return {q[0], q[1], std::atan2(R(1, 0), R(0, 0))};
+}
+
+HandPose SimWorld::hand() const {
+  HandPose h;
+  h.position << d_->qpos[hand_qpos_[0]], d_->qpos[hand_qpos_[1]], d_->qpos[hand_qpos_[2]];
+  h.yaw = d_->qpos[hand_qpos_[3]];
+  h.pitch = d_->qpos[hand_qpos_[4]];
+  return h;
+}
+
+double SimWorld::finger_opening() const { return 0.5 * (d_->qpos[finger_qpos_[0]] + d_->qpos[finger_qpos_[1]]); }
+
+double SimWorld::object_speed() const {
+  const double* v = d_->qvel + obj_dof_;
+  return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+}
+
+namespace {
+bool touching(const mjData* d, int g1, int g2) {
+  for (int c = 0; c < d->ncon; ++c) {
+    const mjContact& k = d->contact[c];
+    if (((k.geom1 == g1 && k.geom2 == g2) || (k.geom1 == g2 && k.geom2 == g1)) && k.dist < 1e-3) return true;
+  }
+  return false;
+}
+}  // namespace
+
+bool SimWorld::pads_touch_object() const { return touching(d_, pad_geom_[0], obj_geom_) || touching(d_, pad_geom_[1], obj_geom_); }
+
+bool SimWorld::pads_touch_hook() const {
+  if (hook_geom_[0] < 0) return false;
+  for (int h : hook_geom_)
+    for (int p : pad_geom_)
+      if (touching(d_, p, h)) return true;
+  return false;
+}
+
+void SimWorld::command_hand(const HandPose& target, const Eigen::Matrix<double, 5, 1>& velocity) {
+  const PhysicsSpec& ph = spec_.physics;
+  Eigen::Vector3d p = target.position;
+  Eigen::Vector3d v = velocity.head<3>();
+  // Reach disc around the base (planar), then the workspace box.
+  const double dx = p(0) - spec_.base_x, dy = p(1) - spec_.base_y, r = std::hypot(dx, dy);
+  if (r > spec_.reach) {
+    p(0) = spec_.base_x + dx * spec_.reach / r;
+    p(1) = spec_.base_y + dy * spec_.reach / r;
+  }
+  for (int i = 0; i < 3; ++i) p(i) = std::clamp(p(i), spec_.hand_lo(i), spec_.hand_hi(i));
+  const double speed = v.norm();
+  if (speed > ph.max_speed) v *= ph.max_speed / speed;
+  const double q[5] = {p(0), p(1), p(2), target.yaw, target.pitch};
+  const double qd[5] = {v(0), v(1), v(2), std::clamp(velocity(3), -ph.max_rate, ph.max_rate), std::clamp(velocity(4), -ph.max_rate, ph.max_rate)};
+  for (int j = 0; j < 5; ++j) {
+    d_->ctrl[act_pos_[j]] = q[j];
+    d_->ctrl[act_vel_[j]] = qd[j];
+  }
+}
+
+void SimWorld::command_gripper(double opening) {
+  const double o = std::clamp(opening, 0.0, spec_.physics.finger_open_m);
+  for (int f = 0; f < 2; ++f) d_->ctrl[act_finger_[f]] = o;
+}
+
+void SimWorld::set_object_force(const Eigen::Vector3d& f) {
+  for (int i = 0; i < 3; ++i) d_->xfrc_applied[6 * obj_body_ + i] = f(i);
+}
+
+void SimWorld::step(int n) {
+  for (int s = 0; s < n; ++s) {
+    // Gravity compensation of the hand's links (the arm's controller does this on the robot): the bias
+    // force of the last forward pass, on the hand's own joints only.
+    for (int j = 0; j < 5; ++j) d_->qfrc_applied[hand_dof_[j]] = d_->qfrc_bias[hand_dof_[j]];
+    mj_step(m_, d_);
+  }
+}
+
+void SimWorld::scale_friction(double k) {
+  if (!(k > 0) || !std::isfinite(k)) throw std::invalid_argument("friction_scale: must be finite and > 0");
+  for (int i = 0; i < m_->npair; ++i)
+    for (int c = 0; c < 3; ++c) m_->pair_friction[5 * i + c] *= k;
+}
+
+void SimWorld::scale_mass(double k) {
+  if (!(k > 0) || !std::isfinite(k)) throw std::invalid_argument("mass_scale: must be finite and > 0");
+  for (int b : {obj_body_, hook_body_}) {
+    if (b < 0) continue;
+    m_->body_mass[b] *= k;
+    for (int c = 0; c < 3; ++c) m_->body_inertia[3 * b + c] *= k;
+  }
+  mj_setConst(m_, d_);
+  mj_forward(m_, d_);
+}
+
+std::string SimWorld::fault() const {
+  for (int i = 0; i < m_->nq; ++i)
+    if (!std::isfinite(d_->qpos[i])) return "non-finite position (the simulation diverged)";
+  for (int i = 0; i < m_->nv; ++i)
+    if (!std::isfinite(d_->qvel[i]) || std::abs(d_->qvel[i]) > 1e3) return "runaway velocity (the simulation diverged)";
+  if (d_->warning[mjWARN_BADQACC].number > 0) return "MuJoCo reported a bad acceleration and reset the state";
+  const skills::Pose6 o = object_pose();
+  if (std::abs(o(0)) > 5 || std::abs(o(1)) > 5 || o(2) < spec_.table_z - 1.0 || o(2) > spec_.table_z + 5) return "object out of the world";
+  return "";
+}
+
+}  // namespace lsp::sim

@@ -1,0 +1,173 @@
+#include <cmath>
+
+#include <catch2/catch.hpp>
+#include <mujoco/mujoco.h>
+
+#include "common/sim/world.hpp"
+#include "common/skills/push.hpp"
+
+using namespace lsp;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+sim::SceneSpec box_scene() {
+  sim::SceneSpec s;
+  s.name = "test";
+  s.object_size = {0.12, 0.12, 0.08};
+  return s;
+}
+
+// Steps the world for `seconds` at the control period, calling `control(t)` before each period.
+template <class F>
+void run(sim::SimWorld& w, double seconds, F control) {
+  const int sub = static_cast<int>(std::lround(w.spec().physics.control_period_s / w.spec().physics.timestep_s));
+  const int periods = static_cast<int>(std::lround(seconds / w.spec().physics.control_period_s));
+  for (int k = 0; k < periods; ++k) {
+    control(k * w.spec().physics.control_period_s);
+    w.step(sub);
+  }
+}
+
+}  // namespace
+
+TEST_CASE("the generated scene has the bodies, sizes and frictions of its spec", "[sim]") {
+  sim::SceneSpec s = box_scene();
+  s.has_wall = true;
+  s.wall_y = 0.3;
+  s.physics.friction_table_object = 0.42;
+  sim::SimWorld w(s);
+  const mjModel* m = w.model();
+  const int g = mj_name2id(m, mjOBJ_GEOM, "object");
+  REQUIRE(g >= 0);
+  CHECK(m->geom_size[3 * g + 0] == Approx(0.06));
+  CHECK(m->geom_size[3 * g + 1] == Approx(0.06));
+  CHECK(m->geom_size[3 * g + 2] == Approx(0.04));
+  const int b = mj_name2id(m, mjOBJ_BODY, "object");
+  CHECK(m->body_mass[b] == Approx(s.physics.object_mass_kg));
+  CHECK(mj_name2id(m, mjOBJ_GEOM, "wall") >= 0);
+  CHECK(mj_name2id(m, mjOBJ_BODY, "hook") < 0);
+  // Every contact is an explicit pair; the table-object pair carries the spec's coefficient.
+  bool found = false;
+  const int table = mj_name2id(m, mjOBJ_GEOM, "table");
+  for (int i = 0; i < m->npair; ++i)
+    if ((m->pair_geom1[i] == g && m->pair_geom2[i] == table) || (m->pair_geom1[i] == table && m->pair_geom2[i] == g)) {
+      found = true;
+      CHECK(m->pair_friction[5 * i] == Approx(0.42));
+    }
+  CHECK(found);
+  for (int i = 0; i < m->ngeom; ++i) CHECK((m->geom_contype[i] | m->geom_conaffinity[i]) == 0);
+  CHECK(m->opt.timestep == Approx(s.physics.timestep_s));
+}
+
+TEST_CASE("a short push in MuJoCo moves the box as the quasi-static pusher-slider model does", "[sim]") {
+  const sim::SceneSpec s = box_scene();
+  sim::SimWorld w(s);
+  skills::Pose6 o;
+  o << 0.5, 0.0, 0.04, 0.0, 0.0, 0.0;
+  w.set_object_pose(o);
+  const double r = s.pusher_radius, h = 0.06, vn = 0.05, duration = 1.0;
+  const double py = GENERATE(0.0, 0.025);
+  // Pusher on face 0 (the -x face), touching, at p_y along the face; the closing axis (hand y) is the
+  // push direction, so the closed pads present a pusher of radius r to the face.
+  sim::HandPose hand;
+  hand.position << o(0) - h - r, py, o(2);
+  hand.yaw = -0.5 * kPi;
+  w.set_hand(hand, 0.0);
+  run(w, 0.2, [&](double) { w.command_hand(hand); });  // settle
+  const skills::Pose6 start = w.object_pose();
+  // Closed loop in the face frame as the skill model is: v = R(theta) (v_n, 0).
+  sim::HandPose target = w.hand();
+  run(w, duration, [&](double) {
+    const double th = w.object_pose()(5);
+    Eigen::Matrix<double, 5, 1> v = Eigen::Matrix<double, 5, 1>::Zero();
+    v(0) = vn * std::cos(th), v(1) = vn * std::sin(th);
+    target.position += v.head<3>() * s.physics.control_period_s;
+    w.command_hand(target, v);
+  });
+  REQUIRE(w.fault().empty());
+  const skills::Pose6 end = w.object_pose();
+  const double dx = end(0) - start(0), dy = end(1) - start(1), dth = skills::wrap_angle(end(5) - start(5));
+
+  // The analytic motion brackets: the pressure under the box lies between uniform (limit-surface
+  // constant c of the square) and concentrated at its four corners (MuJoCo's box-on-box contacts, c =
+  // the corner distance); the contact point lies within the closed pads' half width of p_y.
+  const double mu = 0.3;  // the skill model's pusher friction (sticking here for both brackets)
+  double hd_lo = 1e9, hd_hi = -1e9, th_lo = 1e9, th_hi = -1e9, dist = 0.0;
+  for (double c : {skills::limit_surface_c(0.12, 0.12), std::hypot(0.06, 0.06)})
+    for (double p : {py - sim::pad_half_size(s)(0), py + sim::pad_half_size(s)(0)}) {
+      double x = 0, y = 0, th = 0;
+      const double dt = 1e-3;
+      for (double t = 0; t < duration; t += dt) {
+        const skills::PushMotion mo = skills::pusher_slider_motion(c, mu, -(h + r), p, vn, 0.0);
+        x += dt * (std::cos(th) * mo.v.x() - std::sin(th) * mo.v.y());
+        y += dt * (std::sin(th) * mo.v.x() + std::cos(th) * mo.v.y());
+        th += dt * mo.omega;
+      }
+      hd_lo = std::min(hd_lo, std::atan2(y, x)), hd_hi = std::max(hd_hi, std::atan2(y, x));
+      th_lo = std::min(th_lo, th), th_hi = std::max(th_hi, th);
+      dist = std::max(dist, std::hypot(x, y));
+    }
+  INFO("p_y " << py << ": moved (" << dx << ", " << dy << "), turned " << dth << "; analytic heading [" << hd_lo << ", " << hd_hi
+              << "], turn [" << th_lo << ", " << th_hi << "]");
+  const double heading = std::atan2(dy, dx);
+  CHECK(heading >= hd_lo - 1e-3);
+  CHECK(heading <= hd_hi + 1e-3);
+  CHECK(dth >= th_lo - 1e-3);
+  CHECK(dth <= th_hi + 1e-3);
+  // The pusher travels v_n T; the box at most that far, and in sticking contact all of it less the
+  // hand's impedance lag (friction force / stiffness).
+  const double lag = s.physics.friction_table_object * s.physics.object_mass_kg * 9.81 / s.physics.hand_stiffness;
+  CHECK(std::hypot(dx, dy) <= vn * duration + 1e-3);
+  CHECK(std::hypot(dx, dy) >= 0.8 * dist - lag);
+}
+
+TEST_CASE("the gripper lifts the block by friction and holds it for 2 s", "[sim]") {
+  sim::SceneSpec s;
+  s.name = "grip";
+  s.object_size = {0.05, 0.05, 0.05};
+  s.physics.object_mass_kg = 0.1;
+  sim::SimWorld w(s);
+  skills::Pose6 o;
+  o << 0.5, 0.0, 0.025, 0.0, 0.0, 0.0;
+  w.set_object_pose(o);
+  sim::HandPose hand;
+  hand.position << 0.5, 0.0, 0.05;  // the grasp point at the top face: the pads cover its upper 0.02 m
+  w.set_hand(hand, 0.04);
+  run(w, 0.2, [&](double) { w.command_hand(hand); });
+  w.command_gripper(0.0);
+  run(w, 0.5, [&](double) { w.command_hand(hand); });
+  CHECK(w.pads_touch_object());
+  sim::HandPose target = hand;
+  const double lift = 0.1, v = 0.1;
+  run(w, lift / v, [&](double) {
+    Eigen::Matrix<double, 5, 1> vel = Eigen::Matrix<double, 5, 1>::Zero();
+    vel(2) = v;
+    target.position(2) = std::min(hand.position(2) + lift, target.position(2) + v * s.physics.control_period_s);
+    w.command_hand(target, vel);
+  });
+  const double rel0 = w.object_pose()(2) - w.hand().position(2);
+  run(w, 2.0, [&](double) { w.command_hand(target); });
+  REQUIRE(w.fault().empty());
+  const double rel1 = w.object_pose()(2) - w.hand().position(2);
+  // Held: the block rose with the hand and did not slip during the hold, beyond the z servo's sag under
+  // its weight and the contact softness (solimp width 1 mm).
+  const double tol = s.physics.object_mass_kg * 9.81 / s.physics.hand_stiffness + 1e-3;
+  CHECK(w.object_pose()(2) >= o(2) + lift - tol);
+  CHECK(std::abs(rel1 - rel0) <= tol);
+}
+
+TEST_CASE("bad scale factors and unsound states are reported", "[sim]") {
+  sim::SimWorld w(box_scene());
+  CHECK_THROWS_WITH(w.scale_friction(std::nan("")), Catch::Contains("friction_scale"));
+  CHECK_THROWS_WITH(w.scale_mass(-1.0), Catch::Contains("mass_scale"));
+  CHECK(w.fault().empty());
+  skills::Pose6 o;
+  o << 0.5, 0.0, -3.0, 0.0, 0.0, 0.0;
+  w.set_object_pose(o);
+  CHECK(w.fault() == "object out of the world");
+  sim::SceneSpec bad = box_scene();
+  bad.object_size(1) = 0.0;
+  CHECK_THROWS_WITH(sim::SimWorld(bad), Catch::Contains("object_size"));
+}
