@@ -9,11 +9,12 @@
 #              reported as not built); also LSP_WITH_TORCH=0
 # Progress: one line per package downloaded and per package set up, counted against the total.
 set -euo pipefail
-demo=(g++ cmake make libeigen3-dev libhdf5-dev libcli11-dev libspdlog-dev nlohmann-json3-dev libomp-dev)
-# catch2: the tests; libmujoco-dev: plan execution in physics; libsystemd-dev: socket activation and
+# libmujoco-dev: plan execution in physics (lsp-plannerd's `execute`, which the demo runs).
+demo=(g++ cmake make libeigen3-dev libhdf5-dev libcli11-dev libspdlog-dev nlohmann-json3-dev libomp-dev libmujoco-dev)
+# catch2: the tests; libsystemd-dev: socket activation and
 # readiness of the daemon; libopenmpi-dev: batch benchmarks across machines; python3-pytest and
 # python3-pip: the Python client's tests (pip: its offline install); libtorch-dev: the RL baselines.
-full=("${demo[@]}" catch2 libmujoco-dev libsystemd-dev pkg-config libopenmpi-dev openmpi-bin python3 python3-pytest python3-pip)
+full=("${demo[@]}" catch2 libsystemd-dev pkg-config libopenmpi-dev openmpi-bin python3 python3-pytest python3-pip)
 set_name=full
 torch=1
 for a in "$@"; do

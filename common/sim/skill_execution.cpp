@@ -172,11 +172,16 @@ class PivotExecution final : public SkillExecution {
   }
 
   Command command(const SimWorld& w, const Observation& o, const SegmentGoal& g, const Eigen::VectorXd& s, const Eigen::VectorXd& u,
-                  double dt, const HandPose&) const override {
-    const double beta = std::clamp(s(0) + u(0) * dt, 0.0, kHalfPi);
+                  double dt, const HandPose& target) const override {
+    // The commanded angle integrates the policy's rate (the hand started the segment at pitch 0, so the
+    // last target's |pitch| is the last commanded beta); it is re-anchored to the observed angle only
+    // when the box has slipped far from it, so that a little slip in the grasp does not unwind it.
+    double last = std::abs(target.pitch);
+    if (std::abs(last - s(0)) > 0.15) last = s(0);
+    const double beta = std::clamp(last + u(0) * dt, 0.0, kHalfPi);
     Command cmd;
     cmd.target = hand_at(w, g, beta, o.hand);
-    const HandPose now = hand_at(w, g, std::clamp(s(0), 0.0, kHalfPi), o.hand);
+    const HandPose now = hand_at(w, g, std::clamp(last, 0.0, kHalfPi), o.hand);
     cmd.velocity.head<3>() = (cmd.target.position - now.position) / dt;
     cmd.velocity(3) = (cmd.target.yaw - now.yaw) / dt;
     cmd.velocity(4) = (cmd.target.pitch - now.pitch) / dt;
