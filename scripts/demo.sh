@@ -2,7 +2,8 @@
 # The README's main command: installs the demo's dependencies, builds the demo's binaries, trains the quick skill library into
 # models/store/ (skipped when all five models are there and load), starts lsp-plannerd on a socket
 # under the build folder, plans one paper scenario per domain (NPM, PPM, PM), prints the plans,
-# writes their drawings (SVG), verifies every solution by policy rollouts, and stops the daemon.
+# writes their drawings (SVG), verifies every solution by policy rollouts, executes each domain's first
+# solution in MuJoCo (trajectory drawing beside the plan's), and stops the daemon.
 # Exits non-zero if any step fails. Env: LSP_BUILD_DIR (default build), LSP_STORE (default models/store).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -83,6 +84,8 @@ declare -A target=(
 svgs=()
 verified=0
 solutions=0
+executed=0
+executions=0
 for d in npm ppm pm; do
   step "plan: $d to ${target[$d]} (m, rad)"
   args=(--socket "$socket" --timeout-ms 120000 --domain "$d" --target "${target[$d]}" --solutions 2 --seed 1)
@@ -100,6 +103,13 @@ for d in npm ppm pm; do
     solutions=$((solutions + 1))
     if ((rc == 0)); then verified=$((verified + 1)); elif ((rc != 5)); then exit "$rc"; fi
   done
+  step "execute: $d solution 1 in MuJoCo (physics), trajectory drawn to $demo_dir/$d.executed.svg"
+  # The plan closed-loop in the physics engine; exit 5 (target not reached) is a result, not a failure.
+  rc=0
+  "$plan" execute "${args[@]}" --deadline-ms 600000 --replan 2 --svg "$demo_dir/$d.executed.svg" || rc=$?
+  svgs+=("$demo_dir/$d.executed.svg")
+  executions=$((executions + 1))
+  if ((rc == 0)); then executed=$((executed + 1)); elif ((rc != 5)); then exit "$rc"; fi
 done
 
 step "status"
@@ -109,4 +119,5 @@ echo
 echo "drawings:"
 printf '  %s\n' "${svgs[@]}"
 echo "verified by policy rollouts: $verified of $solutions solutions"
+echo "executed in MuJoCo to the target: $executed of $executions plans"
 echo "demo: done in $((SECONDS - start_s)) s"
