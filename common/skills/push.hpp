@@ -6,7 +6,7 @@
 // State (x, y, theta, gap, p_y, f_c): slider pose in the skill frame (m, m, rad); the pusher in the
 // frame of face f_c (x axis = inward push direction, origin = slider centre): gap >= 0 is its distance
 // from the face along the normal, so p_x = -(h_f + r_p + gap), and p_y its position along the face.
-// This is the (x, y, theta, p_x, p_y, f_c) with p_x replaced by the gap: for a rectangle the
+// This is the paper's (x, y, theta, p_x, p_y, f_c) with p_x replaced by the gap: for a rectangle the
 // contact value of p_x differs between faces (h_f = half the slider extent along the push direction),
 // whereas the gap has the same box [0, gap_max] for every face, which a product grid needs.
 // Action (v_n, v_t, f_n): pusher velocity in the face frame (m/s, v_n >= 0) and the face to push next.

@@ -1,4 +1,4 @@
-// The planner benchmark of issue 4 (hidden: run with `test_planner_bench "[.bench]"`): 10 seeded random
+// The planner benchmark (hidden: run with `test_planner_bench "[.bench]"`): 10 seeded random
 // targets per domain, LSP with CEM-MD on the synthetic skill library (or, with LSP_BENCH_STORE set, on
 // the trained models in that store directory). Asserts the paper's skeleton families and final errors;
 // reports time to first solution (never asserted: tests do not depend on timing).

@@ -105,7 +105,7 @@ TEST_CASE("invalid requests name the offending field", "[request]") {
   bad(j, "converge", "true or false");
 }
 
-TEST_CASE("plan results serialise with the issue's fields", "[request]") {
+TEST_CASE("plan results serialise with every documented field", "[request]") {
   const auto lib = test::synthetic_library();
   const ParsedRequest r = parse_plan_request(npm_request(), domains());
   const PlanResult res = plan(*r.domain, lib, r.query);

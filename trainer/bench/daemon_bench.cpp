@@ -1,4 +1,4 @@
-// `lsp-bench daemon` (issue 5): starts lsp-plannerd on a socket in a fresh temporary directory with a
+// `lsp-bench daemon`: starts lsp-plannerd on a socket in a fresh temporary directory with a
 // store, then drives it with 1, 4 and 16 concurrent clients sending `plan` requests for random targets
 // on all three domains; reports throughput (plans/s), latency p50/p99 and failed requests, and stops
 // the daemon with SIGTERM (it must exit 0).
@@ -55,7 +55,7 @@ struct DaemonConfig {
   std::string csv, svg;
 };
 
-// Issue 5's targets with 16 clients.
+// The service's targets with 16 clients: throughput (plans/s) and p99 latency (ms).
 constexpr double kThroughputTarget = 50.0, kP99TargetMs = 100.0;
 
 // A child lsp-plannerd; the destructor stops it (SIGTERM, then SIGKILL after 10 s) if still running.
@@ -254,7 +254,7 @@ void add_daemon_bench(CLI::App& app) {
   auto cfg = std::make_shared<DaemonConfig>();
   CLI::App* sub = app.add_subcommand(
       "daemon",
-      "Issue 5: lsp-plannerd on a temporary socket, 1/4/16 concurrent clients sending plan requests for random targets on npm, ppm and "
+      "lsp-plannerd on a temporary socket, 1/4/16 concurrent clients sending plan requests for random targets on npm, ppm and "
       "pm: throughput (plans/s), latency p50/p99 (ms, client round trip), failed requests; targets with 16 clients: >= 50 plans/s, "
       "p99 < 100 ms, 0 failures");
   sub->add_option("--store", cfg->store, "model store the daemon loads (missing skills are trained with --train-profile) (default: models/store)");

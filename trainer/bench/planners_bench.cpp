@@ -1,7 +1,7 @@
 // `lsp-bench planners` (paper Table III): LSP (MCTS + CEM-MD, with and without the symbolic goal) and
 // the STAP-style baseline (breadth-first skeletons that reach the symbolic goal, first feasible one) on
 // random targets per domain: time to the first solution, cumulative reward of the returned plan,
-// sequence length; plus the skeleton families LSP finds and its final errors (issue 4's targets).
+// sequence length; plus the skeleton families LSP finds and its final errors (the planner's targets).
 //
 // Cumulative reward: each step scores its skill's value at the step's skill state, normalised to [0, 1]
 // by the value function's range, (V - V_min) / (V_max - V_min), so the best state of every skill scores
@@ -66,7 +66,7 @@ const std::map<std::string, PaperRow>& paper() {
                                                     {"pm", {0.25, 0.15, 0.21, 0.02, 0.41, 0.02, 5.0, 0.0, 3.28, 0.62, 5.0, 0.0}}};
   return p;
 }
-// Paper Fig. 3 / issue 4: the skeleton families per domain.
+// Paper Fig. 3: the skeleton families per domain.
 const std::map<std::string, std::set<std::string>>& paper_families() {
   static const std::map<std::string, std::set<std::string>> f = {
       {"npm", {"push_wall-pivot-pull_center", "pull_wall-pivot-pull_center"}},
@@ -74,7 +74,7 @@ const std::map<std::string, std::set<std::string>>& paper_families() {
       {"pm", {"pick_tool-place_toolmove-pull_tool-place_tool-pick_object"}}};
   return f;
 }
-// Issue 4's final-error targets (m and rad, L2) and first-solution median target (ms).
+// The planner's final-error targets (m and rad, L2) and first-solution median target (ms).
 const std::map<std::string, double>& error_targets() {
   static const std::map<std::string, double> e = {{"npm", 0.02}, {"ppm", 0.05}, {"pm", 0.03}};
   return e;
@@ -152,7 +152,7 @@ void run(const PlannersConfig& cfg) {
   const std::vector<std::string> skills = bench::skills_for(domains);
   bench::ensure_store(cfg.store, skills, cfg.train_profile, cfg.seed);
   const planner::SkillLibrary library = planner::load_skill_library(cfg.store, skills);
-  // The skill policies, to confirm LSP's plans by rollouts (issue 4).
+  // The skill policies, to confirm LSP's plans by rollouts.
   std::map<std::string, policy::SkillModel> models;
   for (const auto& s : skills) models.emplace(s, policy::load_skill_model(cfg.store, s));
   const planner::ExecutorMap executors = planner::executors_from(models);
@@ -249,7 +249,7 @@ void run(const PlannersConfig& cfg) {
                "≤ " + fixed(kFirstSolutionTargetMs, 0), fixed(mean_std(errors).mean, 4) + " / " + fixed(emax, 4),
                "≤ " + fixed(error_targets().at(d.name), 2), confirmed.empty() ? "none" : confirmed});
   }
-  std::cout << "\nLSP skeleton families, time to first solution and final error (issue 4 targets)\n\n";
+  std::cout << "\nLSP skeleton families, time to first solution and final error (targets)\n\n";
   bench::print_markdown(f, std::cout);
 
   if (!cfg.csv.empty()) bench::write_csv(raw, cfg.csv);

@@ -9,7 +9,7 @@ namespace {
 
 // Grid resolution and solver settings per (profile, skill). Node counts are odd so that 0 (the goal)
 // is a node; action grids include 0 so the policy can stop. What the measurements behind them showed
-// (lsp-train train/eval on the shared 2-core machine, see the report of issue 3):
+// (lsp-train train/eval on the shared 2-core machine):
 //  - State resolution bounds the success rate: between two nodes the interpolated A can prefer
 //    "stop" (the goal node penalises motion), so without refinement pull stalled ~half a cell from the
 //    goal (21 nodes: 0.78 success, 41: 1.0). The one-step lookahead refinement removes the stall
