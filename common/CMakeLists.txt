@@ -1,7 +1,8 @@
 # common/: the floor both the trainer and the planner stand on. Never depends on them.
 # Order matters: a library is added after the ones it links to.
-foreach(dir tt store skills policy sim)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
-endforeach()
+add_subdirectory(tt)
+add_subdirectory(store)
+add_subdirectory(skills)
+add_subdirectory(policy)
+add_subdirectory(sim)
+add_subdirectory(report)

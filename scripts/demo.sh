@@ -20,7 +20,7 @@ bash scripts/install-deps.sh --demo
 step "build ($build): lsp-train, lsp-plannerd, lsp-plan"
 LSP_TARGETS="lsp-train lsp-plannerd lsp-plan" bash scripts/build.sh -DLSP_BUILD_TESTS=OFF
 plannerd="$build/planner/daemon/lsp-plannerd"
-plan="$build/planner/daemon/lsp-plan"
+plan="$build/planner/client/lsp-plan"
 train="$build/trainer/lsp_train/lsp-train"
 for b in "$plannerd" "$plan" "$train"; do
   [[ -x "$b" ]] || { echo "demo: $b was not built (see $build/configure.log)"; exit 1; }

@@ -1,5 +1,5 @@
-#include "trainer/bench/bench_report.hpp"
-#include "trainer/bench/svg_parts.hpp"
+#include "common/report/bench_report.hpp"
+#include "common/report/svg_parts.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 
-namespace lsp::trainer::bench {
+namespace lsp::report {
 
 std::string xml_escape(const std::string& s) {
   std::string out;
@@ -310,4 +310,4 @@ void write_svg(const std::vector<BarChart>& charts, const std::filesystem::path&
 
 void write_svg(const BarChart& chart, const std::filesystem::path& file) { write_svg(std::vector<BarChart>{chart}, file); }
 
-}  // namespace lsp::trainer::bench
+}  // namespace lsp::report

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-namespace lsp::trainer::bench {
+namespace lsp::report {
 
 /// Mean and population standard deviation (numpy's default, as the paper's "± std"); NaN entries
 /// are skipped, n counts the others; both NaN when n == 0.
@@ -70,4 +70,4 @@ void write_svg(const BarChart& chart, const std::filesystem::path& file);
 /// Several charts stacked vertically in one SVG file (one panel per chart).
 void write_svg(const std::vector<BarChart>& charts, const std::filesystem::path& file);
 
-}  // namespace lsp::trainer::bench
+}  // namespace lsp::report

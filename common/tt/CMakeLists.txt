@@ -1,10 +1,4 @@
 # The tensor-train engine: grids, the TT value type, TT-cross, TT optimisation.
-set(lsp_tt_sources grid.cpp tensor_train.cpp)
-foreach(src cross.cpp optimize.cpp)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${src})
-    list(APPEND lsp_tt_sources ${src})
-  endif()
-endforeach()
-add_library(lsp_tt ${lsp_tt_sources})
+add_library(lsp_tt grid.cpp tensor_train.cpp cross.cpp optimize.cpp)
 target_include_directories(lsp_tt PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(lsp_tt PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)

@@ -1,6 +1,11 @@
-#include "trainer/bench/bench_planning.hpp"
+#include "planner/bench/bench_planning.hpp"
+
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <set>
 #include <stdexcept>
 #include <system_error>
@@ -9,13 +14,8 @@
 
 #include "common/skills/skill.hpp"
 #include "common/store/model_store.hpp"
-#include "trainer/ttpi/skill_store.hpp"
 
-#ifndef LSP_SOURCE_DIR
-#define LSP_SOURCE_DIR "."
-#endif
-
-namespace lsp::trainer::bench {
+namespace lsp::planner::bench {
 
 const std::vector<std::string>& domain_names() {
   static const std::vector<std::string> names = {"npm", "ppm", "pm"};
@@ -36,13 +36,26 @@ std::vector<std::string> ensure_store(const std::filesystem::path& dir, const st
   if (ec) throw std::runtime_error("--store '" + dir.string() + "': cannot create the directory: " + ec.message());
   std::string list;
   for (const auto& s : missing) list += (list.empty() ? "" : ", ") + s;
-  spdlog::info("store '{}' lacks {}: training them with the TTPI profile '{}' (seed {})", dir.string(), list, profile, seed);
-  TrainRequest request;
-  request.profile = profile;
-  request.seed = seed;
-  const std::vector<TrainOutcome> out = train_skills(missing, dir, request);
-  for (const TrainOutcome& o : out)
-    if (!o.saved) throw std::runtime_error("--store '" + dir.string() + "': training " + o.skill + " saved no model");
+  spdlog::info("store '{}' lacks {}: training them with lsp-train, TTPI profile '{}' (seed {})", dir.string(), list, profile, seed);
+  // The planner never links the trainer: the store is the contract, lsp-train the one that writes it.
+  std::vector<std::string> args = {LSP_TRAIN_BINARY, "train"};
+  args.insert(args.end(), missing.begin(), missing.end());
+  for (const std::string& a : {std::string("--store"), dir.string(), std::string("--profile"), profile, std::string("--seed"), std::to_string(seed)})
+    args.push_back(a);
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = -1;
+  if (posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ) != 0)
+    throw std::runtime_error("cannot start '" + args[0] + "' to train the missing skills");
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    throw std::runtime_error("--store '" + dir.string() + "': '" + args[0] + " train' failed (status " + std::to_string(status) + ")");
+  for (const std::string& s : missing)
+    if (!std::filesystem::exists(store::model_path(dir, s)))
+      throw std::runtime_error("--store '" + dir.string() + "': training " + s + " saved no model");
   return missing;
 }
 
@@ -93,4 +106,4 @@ std::string join_actions(const std::vector<std::string>& actions) {
   return s;
 }
 
-}  // namespace lsp::trainer::bench
+}  // namespace lsp::planner::bench

@@ -11,7 +11,7 @@
 
 #include "planner/core/planner.hpp"
 
-namespace lsp::trainer::bench {
+namespace lsp::planner::bench {
 
 /// The paper's three domains, in table order.
 const std::vector<std::string>& domain_names();
@@ -19,8 +19,8 @@ const std::vector<std::string>& domain_names();
 std::filesystem::path default_store_dir();
 std::filesystem::path default_domains_dir();
 
-/// Makes sure `dir` holds a model of every skill in `skills`: the missing ones are trained with the
-/// TTPI profile `profile` (quick, paper, tiny) and `seed` into dir (created if needed), which takes
+/// Makes sure `dir` holds a model of every skill in `skills`: the missing ones are trained by lsp-train with
+/// the TTPI profile `profile` (quick, paper, tiny) and `seed` into dir (created if needed), which takes
 /// minutes for quick. Returns the skills that were trained. Throws std::runtime_error naming the
 /// directory when it cannot be created or a training run did not save its model.
 std::vector<std::string> ensure_store(const std::filesystem::path& dir, const std::vector<std::string>& skills,
@@ -38,4 +38,4 @@ planner::Target random_target(const planner::DomainGeometry& g, std::mt19937_64&
 /// The skeleton written as its lifted actions joined by '-', e.g. "push_wall-pivot-pull_center".
 std::string join_actions(const std::vector<std::string>& actions);
 
-}  // namespace lsp::trainer::bench
+}  // namespace lsp::planner::bench

@@ -1,4 +1,4 @@
-// `lsp-bench daemon`: starts lsp-plannerd on a socket in a fresh temporary directory with a
+// `lsp-plan-bench daemon`: starts lsp-plannerd on a socket in a fresh temporary directory with a
 // store, then drives it with 1, 4 and 16 concurrent clients sending `plan` requests for random targets
 // on all three domains; reports throughput (plans/s), latency p50/p99 and failed requests, and stops
 // the daemon with SIGTERM (it must exit 0).
@@ -23,20 +23,16 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
-#include "planner/daemon/load_generator.hpp"
-#include "planner/daemon/rpc_client.hpp"
-#include "trainer/bench/bench_planning.hpp"
-#include "trainer/bench/bench_report.hpp"
-#include "trainer/bench/commands.hpp"
+#include "planner/bench/load_generator.hpp"
+#include "planner/rpc/rpc_client.hpp"
+#include "planner/bench/bench_planning.hpp"
+#include "common/report/bench_report.hpp"
+#include "planner/bench/commands.hpp"
 
-#ifndef LSP_PLANNERD_BINARY
-#define LSP_PLANNERD_BINARY "lsp-plannerd"
-#endif
-
-namespace lsp::trainer {
+namespace lsp::planner {
 namespace {
 
-using bench::fixed;
+using report::fixed;
 
 struct DaemonConfig {
   std::filesystem::path store = bench::default_store_dir();
@@ -190,9 +186,9 @@ void run(const DaemonConfig& cfg) {
     return true;
   };
 
-  bench::Table raw;
+  report::Table raw;
   raw.columns = {"converge", "clients", "requests", "failed", "unsolved", "elapsed_s", "throughput_per_s", "p50_ms", "p90_ms", "p99_ms", "server_p50_ms"};
-  bench::Table t;
+  report::Table t;
   t.columns = {"converge", "clients", "requests", "failed", "no solution", "plans/s", "target plans/s", "p50 (ms)", "p99 (ms)", "target p99 (ms)",
                "planning p50 (ms, daemon's elapsed_ms)"};
   std::vector<planner::LoadReport> reports;
@@ -216,11 +212,11 @@ void run(const DaemonConfig& cfg) {
     spdlog::info("converge {}, {} clients: {} requests, {} failed, {:.1f} plans/s, p50 {:.1f} ms, p99 {:.1f} ms", mode_name, c, r.requests, r.failed,
                  r.throughput_per_s, r.p50_ms, r.p99_ms);
     raw.add_row({mode ? "true" : "false", std::to_string(c), std::to_string(r.requests), std::to_string(r.failed), std::to_string(unsolved.load()), fixed(r.elapsed_s, 4),
-                 fixed(r.throughput_per_s, 3), fixed(r.p50_ms, 3), fixed(r.p90_ms, 3), fixed(r.p99_ms, 3), fixed(bench::median(server_ms), 3)});
+                 fixed(r.throughput_per_s, 3), fixed(r.p50_ms, 3), fixed(r.p90_ms, 3), fixed(r.p99_ms, 3), fixed(report::median(server_ms), 3)});
     const bool target_row = c == 16;
     t.add_row({mode_name, std::to_string(c), std::to_string(r.requests), std::to_string(r.failed), std::to_string(unsolved.load()), fixed(r.throughput_per_s, 1),
                target_row ? "≥ " + fixed(kThroughputTarget, 0) : "—", fixed(r.p50_ms, 1), fixed(r.p99_ms, 1),
-               target_row ? "< " + fixed(kP99TargetMs, 0) : "—", fixed(bench::median(server_ms), 1)});
+               target_row ? "< " + fixed(kP99TargetMs, 0) : "—", fixed(report::median(server_ms), 1)});
     reports.push_back(r);
     groups.push_back(std::to_string(c) + " clients" + (modes.size() > 1 ? (mode ? ", converged" : ", first plan") : ""));
   }
@@ -228,13 +224,13 @@ void run(const DaemonConfig& cfg) {
   std::cout << "\nlsp-plannerd under load — plan requests (converge: yes = resumed to convergence (default), no = \"converge\": false; "
             << cfg.solutions << " solution(s), " << cfg.max_iterations
             << " MCTS iterations) for random targets on npm, ppm, pm; daemon threads " << cfg.daemon_threads << "\n\n";
-  bench::print_markdown(t, std::cout);
+  report::print_markdown(t, std::cout);
   std::cout << "\nlsp-plannerd exit code after SIGTERM: " << code << (code == 0 ? " (clean)" : " (NOT clean)") << "\n";
-  if (!cfg.csv.empty()) bench::write_csv(raw, cfg.csv);
+  if (!cfg.csv.empty()) report::write_csv(raw, cfg.csv);
   if (!cfg.svg.empty()) {
-    bench::BarChart thr{"lsp-plannerd throughput", "plans/s", {}, {}, false};
-    bench::BarChart lat{"lsp-plannerd latency", "latency (ms)", {}, {}, true};
-    bench::BarSeries s_thr{"plans/s", {}, {}}, s50{"p50", {}, {}}, s99{"p99", {}, {}};
+    report::BarChart thr{"lsp-plannerd throughput", "plans/s", {}, {}, false};
+    report::BarChart lat{"lsp-plannerd latency", "latency (ms)", {}, {}, true};
+    report::BarSeries s_thr{"plans/s", {}, {}}, s50{"p50", {}, {}}, s99{"p99", {}, {}};
     for (size_t i = 0; i < reports.size(); ++i) {
       const std::string& g = groups[i];
       thr.groups.push_back(g), lat.groups.push_back(g);
@@ -243,7 +239,7 @@ void run(const DaemonConfig& cfg) {
     }
     thr.series = {s_thr};
     lat.series = {s50, s99};
-    bench::write_svg(std::vector<bench::BarChart>{thr, lat}, cfg.svg);
+    report::write_svg(std::vector<report::BarChart>{thr, lat}, cfg.svg);
   }
   if (code != 0) throw std::runtime_error("lsp-plannerd exited with code " + std::to_string(code) + " after SIGTERM");
 }
@@ -261,7 +257,7 @@ void add_daemon_bench(CLI::App& app) {
   sub->add_option("--domains", cfg->domains, "directory of the domain folders (default: models/domains)");
   sub->add_option("--train-profile", cfg->train_profile, "TTPI profile for skills missing from the store: quick, paper, tiny (default: quick)")
       ->check(CLI::IsMember({"quick", "paper", "tiny"}));
-  sub->add_option("--plannerd", cfg->plannerd, "the lsp-plannerd binary (default: the one built with this lsp-bench)");
+  sub->add_option("--plannerd", cfg->plannerd, "the lsp-plannerd binary (default: the one built with this lsp-plan-bench)");
   sub->add_option("--clients", cfg->clients, "concurrent client counts to run, each in [1, 1024] (default: 1 4 16)")->check(CLI::Range(1, 1024));
   sub->add_option("--requests", cfg->requests, "plan requests per client, [1, 1e7] (default: 50)")->check(CLI::Range(1, 10000000));
   sub->add_option("--solutions", cfg->solutions, "solutions per plan request, [1, 100] (default: 1: the first plan, as a robot stack asks)")
@@ -281,4 +277,4 @@ void add_daemon_bench(CLI::App& app) {
   sub->callback([cfg] { run(*cfg); });
 }
 
-}  // namespace lsp::trainer
+}  // namespace lsp::planner

@@ -1,12 +1,12 @@
-#include "planner/daemon/load_generator.hpp"
+#include "planner/bench/load_generator.hpp"
 
 #include <chrono>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
 
-#include "planner/daemon/request_stats.hpp"
-#include "planner/daemon/rpc_client.hpp"
+#include "planner/rpc/request_stats.hpp"
+#include "planner/rpc/rpc_client.hpp"
 
 namespace lsp::planner {
 

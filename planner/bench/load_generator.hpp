@@ -1,6 +1,6 @@
 #pragma once
 // Drives a daemon with N concurrent clients, each on its own connection sending requests back to back,
-// and reports throughput, latency percentiles and failures — the core of `lsp-bench daemon`.
+// and reports throughput, latency percentiles and failures — the core of `lsp-plan-bench daemon`.
 
 #include <cstdint>
 #include <functional>

@@ -1,4 +1,4 @@
-// `lsp-bench optimizers` (paper Table II): TTGO, random shooting and CEM-MD on the subgoal program of
+// `lsp-plan-bench optimizers` (paper Table II): TTGO, random shooting and CEM-MD on the subgoal program of
 // one multi-skill skeleton per domain, over random initialisations (target and optimiser seed); error =
 // L2 distance between the final and the target configuration (scored coordinates, m and rad), time.
 #include <omp.h>
@@ -19,16 +19,16 @@
 #include "planner/core/objective.hpp"
 #include "planner/core/optimizer.hpp"
 #include "planner/core/planner.hpp"
-#include "trainer/bench/bench_planning.hpp"
-#include "trainer/bench/bench_report.hpp"
-#include "trainer/bench/commands.hpp"
+#include "planner/bench/bench_planning.hpp"
+#include "common/report/bench_report.hpp"
+#include "planner/bench/commands.hpp"
 
-namespace lsp::trainer {
+namespace lsp::planner {
 namespace {
 
-using bench::fixed;
-using bench::mean_std;
-using bench::MeanStd;
+using report::fixed;
+using report::mean_std;
+using report::MeanStd;
 
 struct OptimizersConfig {
   std::filesystem::path store = bench::default_store_dir();
@@ -82,7 +82,7 @@ void run(const OptimizersConfig& cfg) {
   bench::ensure_store(cfg.store, bench::skills_for(domains), cfg.train_profile, cfg.seed);
   const planner::SkillLibrary library = planner::load_skill_library(cfg.store, bench::skills_for(domains));
 
-  bench::Table raw;
+  report::Table raw;
   raw.columns = {"domain", "skeleton", "init", "seed", "optimizer", "error", "objective", "violation", "seconds", "approximation_seconds",
                  "inference_seconds", "evaluations", "iterations"};
   // domain -> optimizer -> per-init values
@@ -110,7 +110,7 @@ void run(const OptimizersConfig& cfg) {
     }
   }
 
-  bench::Table t;
+  report::Table t;
   t.columns = {"domain", "optimizer", "error", "error (paper)", "time (s)", "time (s, paper)", "TTGO inference (s)", "TTGO inference (s, paper)"};
   for (const auto& d : domains)
     for (const auto& m : methods) {
@@ -123,14 +123,14 @@ void run(const OptimizersConfig& cfg) {
                  tt ? paper_cell(p.infer, p.infer_sd, 3) : "—"});
     }
   std::cout << "\nTable II — subgoal optimisation, " << cfg.inits << " random initialisations per domain (mean ± std)\n\n";
-  bench::print_markdown(t, std::cout);
-  if (!cfg.csv.empty()) bench::write_csv(raw, cfg.csv);
+  report::print_markdown(t, std::cout);
+  if (!cfg.csv.empty()) report::write_csv(raw, cfg.csv);
   if (!cfg.svg.empty()) {
-    bench::BarChart e{"Table II: final error (L2, m and rad)", "error", {}, {}, true};
-    bench::BarChart s{"Table II: optimiser time (TTGO: approximation + inference)", "time (s)", {}, {}, true};
+    report::BarChart e{"Table II: final error (L2, m and rad)", "error", {}, {}, true};
+    report::BarChart s{"Table II: optimiser time (TTGO: approximation + inference)", "time (s)", {}, {}, true};
     for (const auto& d : domains) e.groups.push_back(d.name), s.groups.push_back(d.name);
     for (const auto& m : methods) {
-      bench::BarSeries se{m, {}, {}}, ss{m, {}, {}}, pe{m + " (paper)", {}, {}}, ps{m + " (paper)", {}, {}};
+      report::BarSeries se{m, {}, {}}, ss{m, {}, {}}, pe{m + " (paper)", {}, {}}, ps{m + " (paper)", {}, {}};
       for (const auto& d : domains) {
         const MeanStd me = mean_std(err[d.name][m]), ms = mean_std(sec[d.name][m]);
         const PaperRow& p = paper().at(d.name).at(m);
@@ -142,7 +142,7 @@ void run(const OptimizersConfig& cfg) {
       e.series.push_back(se), e.series.push_back(pe);
       s.series.push_back(ss), s.series.push_back(ps);
     }
-    bench::write_svg(std::vector<bench::BarChart>{e, s}, cfg.svg);
+    report::write_svg(std::vector<report::BarChart>{e, s}, cfg.svg);
   }
 }
 
@@ -173,4 +173,4 @@ void add_optimizers_bench(CLI::App& app) {
   sub->callback([cfg] { run(*cfg); });
 }
 
-}  // namespace lsp::trainer
+}  // namespace lsp::planner

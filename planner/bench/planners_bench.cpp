@@ -1,4 +1,4 @@
-// `lsp-bench planners` (paper Table III): LSP (MCTS + CEM-MD, with and without the symbolic goal) and
+// `lsp-plan-bench planners` (paper Table III): LSP (MCTS + CEM-MD, with and without the symbolic goal) and
 // the STAP-style baseline (breadth-first skeletons that reach the symbolic goal, first feasible one) on
 // random targets per domain: time to the first solution, cumulative reward of the returned plan,
 // sequence length; plus the skeleton families LSP finds and its final errors (the planner's targets).
@@ -29,16 +29,16 @@
 #include "common/tt/optimize.hpp"
 #include "planner/core/planner.hpp"
 #include "planner/core/verification.hpp"
-#include "trainer/bench/bench_planning.hpp"
-#include "trainer/bench/bench_report.hpp"
-#include "trainer/bench/commands.hpp"
+#include "planner/bench/bench_planning.hpp"
+#include "common/report/bench_report.hpp"
+#include "planner/bench/commands.hpp"
 
-namespace lsp::trainer {
+namespace lsp::planner {
 namespace {
 
-using bench::fixed;
-using bench::mean_std;
-using bench::MeanStd;
+using report::fixed;
+using report::mean_std;
+using report::MeanStd;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
@@ -163,7 +163,7 @@ void run(const PlannersConfig& cfg) {
     spdlog::debug("value range of {}: [{:.4g}, {:.4g}]", s, e.min, e.max);
   }
 
-  bench::Table raw;
+  report::Table raw;
   raw.columns = {"domain", "target", "method", "symbolic_goal", "solved", "first_solution_s", "elapsed_s", "solutions", "best_skeleton",
                  "sequence_length", "cumulative_reward", "final_error", "status", "skeletons"};
   const std::vector<std::string> methods = {"lsp", "lsp_goal", "stap"};
@@ -200,7 +200,7 @@ void run(const PlannersConfig& cfg) {
     return v;
   };
   auto pc = [](double m, double sd, int dec) { return fixed(MeanStd{m, sd, 1}, dec); };
-  bench::Table t;
+  report::Table t;
   t.columns = {"domain", "metric", "LSP", "LSP (paper)", "STAP", "STAP (paper)"};
   for (const auto& d : domains) {
     const PaperRow& p = paper().at(d.name);
@@ -220,9 +220,9 @@ void run(const PlannersConfig& cfg) {
                std::to_string(solved_stap) + "/" + std::to_string(cfg.targets), "10/10"});
   }
   std::cout << "\nTable III — sequential skill planning, " << cfg.targets << " random targets per domain (mean ± std over solved targets)\n\n";
-  bench::print_markdown(t, std::cout);
+  report::print_markdown(t, std::cout);
 
-  bench::Table f;
+  report::Table f;
   f.columns = {"domain", "skeleton families found by LSP (w/o goal)", "paper's families missing", "first solution median (ms)",
                "target (ms)", "final error mean / max", "target", "confirmed by rollouts, per family"};
   for (const auto& d : domains) {
@@ -245,20 +245,20 @@ void run(const PlannersConfig& cfg) {
     std::string confirmed;
     for (const auto& [fam, cc] : rollouts)
       confirmed += (confirmed.empty() ? "" : ", ") + fam + " " + std::to_string(cc.second) + "/" + std::to_string(cc.first);
-    f.add_row({d.name, fam.empty() ? "none" : fam, missing.empty() ? "none" : missing, fixed(bench::median(first_ms), 1),
+    f.add_row({d.name, fam.empty() ? "none" : fam, missing.empty() ? "none" : missing, fixed(report::median(first_ms), 1),
                "≤ " + fixed(kFirstSolutionTargetMs, 0), fixed(mean_std(errors).mean, 4) + " / " + fixed(emax, 4),
                "≤ " + fixed(error_targets().at(d.name), 2), confirmed.empty() ? "none" : confirmed});
   }
   std::cout << "\nLSP skeleton families, time to first solution and final error (targets)\n\n";
-  bench::print_markdown(f, std::cout);
+  report::print_markdown(f, std::cout);
 
-  if (!cfg.csv.empty()) bench::write_csv(raw, cfg.csv);
+  if (!cfg.csv.empty()) report::write_csv(raw, cfg.csv);
   if (!cfg.svg.empty()) {
-    bench::BarChart time{"Table III: time to first solution", "time (s)", {}, {}, true};
-    bench::BarChart reward{"Table III: cumulative reward (normalised value per step)", "cumulative reward", {}, {}, false};
+    report::BarChart time{"Table III: time to first solution", "time (s)", {}, {}, true};
+    report::BarChart reward{"Table III: cumulative reward (normalised value per step)", "cumulative reward", {}, {}, false};
     for (const auto& d : domains) time.groups.push_back(d.name), reward.groups.push_back(d.name);
     auto series = [&](const std::string& name, const std::string& m, double RunOutcome::*field) {
-      bench::BarSeries s{name, {}, {}};
+      report::BarSeries s{name, {}, {}};
       for (const auto& d : domains) {
         const MeanStd ms = mean_std(collect(d.name, m, field));
         s.values.push_back(ms.mean), s.errors.push_back(ms.std);
@@ -266,7 +266,7 @@ void run(const PlannersConfig& cfg) {
       return s;
     };
     auto paper_series = [&](const std::string& name, double PaperRow::*m, double PaperRow::*sd) {
-      bench::BarSeries s{name, {}, {}};
+      report::BarSeries s{name, {}, {}};
       for (const auto& d : domains) s.values.push_back(paper().at(d.name).*m), s.errors.push_back(paper().at(d.name).*sd);
       return s;
     };
@@ -276,7 +276,7 @@ void run(const PlannersConfig& cfg) {
                    paper_series("LSP w/o goal (paper)", &PaperRow::lsp_nogoal, &PaperRow::lsp_nogoal_sd)};
     reward.series = {series("LSP", "lsp", &RunOutcome::reward), paper_series("LSP (paper)", &PaperRow::lsp_reward, &PaperRow::lsp_reward_sd),
                      series("STAP", "stap", &RunOutcome::reward), paper_series("STAP (paper)", &PaperRow::stap_reward, &PaperRow::stap_reward_sd)};
-    bench::write_svg(std::vector<bench::BarChart>{time, reward}, cfg.svg);
+    report::write_svg(std::vector<report::BarChart>{time, reward}, cfg.svg);
   }
 }
 
@@ -309,4 +309,4 @@ void add_planners_bench(CLI::App& app) {
   sub->callback([cfg] { run(*cfg); });
 }
 
-}  // namespace lsp::trainer
+}  // namespace lsp::planner

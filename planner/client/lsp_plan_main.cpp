@@ -6,7 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "planner/daemon/plan_client.hpp"
+#include "planner/client/plan_client.hpp"
 
 int main(int argc, char** argv) {
   using namespace lsp::planner;

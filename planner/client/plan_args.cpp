@@ -1,4 +1,4 @@
-#include "planner/daemon/plan_args.hpp"
+#include "planner/client/plan_args.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "planner/daemon/plan_client.hpp"
+#include "planner/client/plan_client.hpp"
 
 #include <algorithm>
 #include <cerrno>
@@ -11,11 +11,11 @@
 #include <sstream>
 #include <thread>
 
-#include "planner/daemon/execute_svg.hpp"
-#include "planner/daemon/load_generator.hpp"
-#include "planner/daemon/plan_format.hpp"
-#include "planner/daemon/plan_svg.hpp"
-#include "planner/daemon/rpc_client.hpp"
+#include "planner/bench/load_generator.hpp"
+#include "planner/client/execute_svg.hpp"
+#include "planner/client/plan_format.hpp"
+#include "planner/client/plan_svg.hpp"
+#include "planner/rpc/rpc_client.hpp"
 
 namespace lsp::planner {
 

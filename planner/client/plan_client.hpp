@@ -11,7 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "planner/daemon/plan_args.hpp"
+#include "planner/client/plan_args.hpp"
 
 namespace lsp::planner {
 

@@ -1,4 +1,4 @@
-#include "planner/daemon/plan_format.hpp"
+#include "planner/client/plan_format.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,8 +6,8 @@
 #include <ostream>
 #include <stdexcept>
 
-#include "planner/daemon/plan_args.hpp"
-#include "planner/daemon/plan_explanation.hpp"
+#include "planner/client/plan_args.hpp"
+#include "planner/client/plan_explanation.hpp"
 
 namespace lsp::planner {
 

@@ -1,4 +1,4 @@
-#include "planner/daemon/plan_svg.hpp"
+#include "planner/client/plan_svg.hpp"
 
 #include <algorithm>
 #include <array>
@@ -11,7 +11,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "planner/daemon/plan_args.hpp"
+#include "planner/client/plan_args.hpp"
 
 namespace lsp::planner {
 

@@ -78,7 +78,7 @@ struct PlanQuery {
   /// CEM-MD only: resume each solution's paused run to convergence before returning it (paper Alg. 1).
   /// false returns the subgoals found when the run paused (PlannerConfig::first_solution_error: final
   /// error below 0.01 within the violation tolerance), for callers that need a plan fast rather than
-  /// the converged optimum (measured with lsp-bench daemon: see planner/daemon/README.md).
+  /// the converged optimum (measured with lsp-plan-bench daemon: see docs/RESULTS.md).
   bool converge = true;
 };
 

@@ -5,13 +5,13 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
-#include "planner/daemon/dispatcher.hpp"
+#include "planner/rpc/dispatcher.hpp"
 #include "planner/daemon/planner_methods.hpp"
 #include "planner/daemon/planner_state.hpp"
-#include "planner/daemon/rpc_server.hpp"
 #include "planner/daemon/service_manager.hpp"
-#include "planner/daemon/signal_pipe.hpp"
-#include "planner/daemon/snapshot.hpp"
+#include "planner/rpc/rpc_server.hpp"
+#include "planner/rpc/signal_pipe.hpp"
+#include "planner/rpc/snapshot.hpp"
 
 int main(int argc, char** argv) {
   using namespace lsp::planner;

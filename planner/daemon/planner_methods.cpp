@@ -1,11 +1,9 @@
 #include "planner/daemon/planner_methods.hpp"
 
-#include "planner/daemon/params.hpp"
-#include "planner/daemon/rpc_error.hpp"
-#if LSP_HAVE_PLANNER
+#include "planner/rpc/params.hpp"
+#include "planner/rpc/rpc_error.hpp"
 #include "planner/core/service.hpp"
 #include "planner/execution/execute_request.hpp"
-#endif
 
 namespace lsp::planner {
 
@@ -45,7 +43,6 @@ void add_planner_methods(Dispatcher& dispatcher, const Snapshot<PlannerState>& s
     const auto s = current(state);
     return listing(*s, s->domains, params, "domains", "domain");
   });
-#if LSP_HAVE_PLANNER
   // plan / verify read `current(state)` once per request so that a reload during the request does not
   // change the models under it. The planner's RequestError names the field: it becomes invalid_params;
   // Unavailable (a skill without a model) is the daemon's state: not_ready.
@@ -109,7 +106,6 @@ void add_planner_methods(Dispatcher& dispatcher, const Snapshot<PlannerState>& s
     const auto s = current(state);
     return guarded(ctx, [&] { return serve_scene(service(*s), params); });
   });
-#endif
 }
 
 }  // namespace lsp::planner

@@ -2,9 +2,9 @@
 // The planner's JSON-RPC methods: thin handlers that read the current PlannerState snapshot.
 // `skills` and `domains` are here; `plan` and `verify` go next to them once the planner core exists.
 
-#include "planner/daemon/dispatcher.hpp"
+#include "planner/rpc/dispatcher.hpp"
 #include "planner/daemon/planner_state.hpp"
-#include "planner/daemon/snapshot.hpp"
+#include "planner/rpc/snapshot.hpp"
 
 namespace lsp::planner {
 

@@ -19,15 +19,6 @@ void require_directory(const fs::path& dir, const char* flag) {
     throw std::invalid_argument(std::string(flag) + " '" + dir.string() + "' is not an existing directory");
 }
 
-// Regular files `*.h5` directly in dir, sorted (for the build without lsp_store, which cannot open them).
-[[maybe_unused]] std::vector<fs::path> h5_files(const fs::path& dir) {
-  std::vector<fs::path> files;
-  for (const auto& entry : fs::directory_iterator(dir))
-    if (entry.is_regular_file() && entry.path().extension() == ".h5") files.push_back(entry.path());
-  std::sort(files.begin(), files.end());
-  return files;
-}
-
 // Sub-directories holding a domain.pddl, sorted.
 std::vector<fs::path> domain_dirs(const fs::path& dir) {
   std::vector<fs::path> dirs;
@@ -37,7 +28,6 @@ std::vector<fs::path> domain_dirs(const fs::path& dir) {
   return dirs;
 }
 
-#if LSP_HAVE_STORE
 nlohmann::json grid_json(const lsp::tt::Grid& grid) {
   nlohmann::json axes = nlohmann::json::array();
   for (const auto& a : grid.axes()) {
@@ -63,9 +53,7 @@ nlohmann::json skill_summary(const lsp::store::Model& model, const fs::path& fil
                      {"axes", grid_json(named.grid)}};
   return {{"name", model.skill}, {"file", file.string()}, {"metadata", model.metadata}, {"tensors", tensors}};
 }
-#endif
 
-#if LSP_HAVE_PDDL
 nlohmann::json domain_summary(const std::string& name, const pddl::Domain& d, const pddl::Task* task) {
   const auto type_name = [&](int t) { return t >= 0 && t < static_cast<int>(d.types.size()) ? d.types[t].name : "?"; };
   const auto typed = [&](const std::vector<pddl::TypedName>& names) {
@@ -98,7 +86,6 @@ nlohmann::json domain_summary(const std::string& name, const pddl::Domain& d, co
   }
   return j;
 }
-#endif
 
 }  // namespace
 
@@ -122,7 +109,6 @@ std::shared_ptr<const PlannerState> load_planner_state(const PlannerStateOptions
   state->generation = generation;
   std::vector<std::string> failures;
 
-#if LSP_HAVE_STORE
   for (const auto& skill : lsp::store::list_models(options.store_dir)) {
     const fs::path file = lsp::store::model_path(options.store_dir, skill);
     try {
@@ -133,14 +119,9 @@ std::shared_ptr<const PlannerState> load_planner_state(const PlannerStateOptions
       failures.push_back(e.what());  // StoreError messages already name the file
     }
   }
-#else
-  for (const auto& file : h5_files(options.store_dir))
-    failures.push_back(file.string() + ": lsp-plannerd was built without lsp_store and cannot validate it");
-#endif
 
   for (const auto& dir : domain_dirs(options.domains_dir)) {
     const std::string name = dir.filename().string();
-#if LSP_HAVE_PDDL
     try {
       LoadedDomain loaded{name, dir, pddl::load_domain(dir / "domain.pddl"), nullptr, {}};
       if (fs::is_regular_file(dir / "problem.pddl"))
@@ -158,9 +139,6 @@ std::shared_ptr<const PlannerState> load_planner_state(const PlannerStateOptions
     } catch (const std::exception& e) {
       failures.push_back(std::string("domain '") + name + "': " + e.what());  // ParseError names file and line
     }
-#else
-    failures.push_back((dir / "domain.pddl").string() + ": lsp-plannerd was built without lsp_pddl and cannot parse it");
-#endif
   }
 
   if (!failures.empty()) {
@@ -172,7 +150,6 @@ std::shared_ptr<const PlannerState> load_planner_state(const PlannerStateOptions
     for (const auto& f : failures) spdlog::warn("skipped: {}", f);
     state->skipped = std::move(failures);
   }
-#if LSP_HAVE_PLANNER
   {
     // Planning needs the geometry of a domain as well; what cannot be planned in is logged, not fatal.
     std::vector<lsp::store::Model> models;
@@ -194,7 +171,6 @@ std::shared_ptr<const PlannerState> load_planner_state(const PlannerStateOptions
       state->unplannable.push_back(name);
     }
   }
-#endif
   state->loaded_at = std::chrono::system_clock::now();
   spdlog::info("loaded {} skill(s) from '{}' and {} domain(s) from '{}' (generation {})", state->skills.size(),
                options.store_dir.string(), state->domains.size(), options.domains_dir.string(), generation);

@@ -1,7 +1,6 @@
 #pragma once
 // What lsp-plannerd serves: the skill models of the store and the PDDL domains, loaded and validated
-// together into one immutable snapshot that `reload` replaces whole. Built with whichever of lsp_store
-// (LSP_HAVE_STORE) and lsp_pddl (LSP_HAVE_PDDL) exist; without one, files it would load are refused.
+// together into one immutable snapshot that `reload` replaces whole.
 
 #include <chrono>
 #include <cstdint>
@@ -12,16 +11,10 @@
 
 #include <nlohmann/json.hpp>
 
-#if LSP_HAVE_STORE
 #include "common/store/model_store.hpp"
-#endif
-#if LSP_HAVE_PDDL
 #include "planner/pddl/domain.hpp"
 #include "planner/pddl/task.hpp"
-#endif
-#if LSP_HAVE_PLANNER
 #include "planner/core/service.hpp"
-#endif
 
 namespace lsp::planner {
 
@@ -38,9 +31,7 @@ struct PlannerStateOptions {
 struct LoadedSkill {
   std::string name;
   std::filesystem::path file;
-#if LSP_HAVE_STORE
   lsp::store::Model model;
-#endif
   /// What `skills` reports: name, file, metadata (configs, metrics, spaces) and tensor shapes.
   nlohmann::json summary;
 };
@@ -48,11 +39,9 @@ struct LoadedSkill {
 struct LoadedDomain {
   std::string name;
   std::filesystem::path dir;
-#if LSP_HAVE_PDDL
   lsp::planner::pddl::Domain domain;
   /// Grounded domain + problem, when the domain has a problem.pddl.
   std::shared_ptr<const lsp::planner::pddl::Task> task;
-#endif
   /// What `domains` reports: requirements, types, predicates, actions, ground operators, init.
   nlohmann::json summary;
 };
@@ -69,10 +58,8 @@ struct PlannerState {
   std::chrono::system_clock::time_point loaded_at{};
   /// 1 for the state loaded at start, +1 per successful reload.
   std::uint64_t generation = 0;
-#if LSP_HAVE_PLANNER
   /// The domains that have a geometry.json and the skill library, for `plan` and `verify`.
   std::shared_ptr<const PlanService> plan_service;
-#endif
 
   /// nullptr if absent.
   const LoadedSkill* find_skill(const std::string& name) const;

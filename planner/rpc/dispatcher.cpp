@@ -1,4 +1,4 @@
-#include "planner/daemon/dispatcher.hpp"
+#include "planner/rpc/dispatcher.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,9 +7,9 @@
 
 #include <spdlog/spdlog.h>
 
-#include "planner/daemon/params.hpp"
-#include "planner/daemon/rpc_error.hpp"
-#include "planner/daemon/wire_text.hpp"
+#include "planner/rpc/params.hpp"
+#include "planner/rpc/rpc_error.hpp"
+#include "planner/rpc/wire_text.hpp"
 
 namespace lsp::planner {
 

@@ -15,7 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "planner/daemon/request_stats.hpp"
+#include "planner/rpc/request_stats.hpp"
 
 namespace lsp::planner {
 

@@ -1,4 +1,4 @@
-#include "planner/daemon/line_framer.hpp"
+#include "planner/rpc/line_framer.hpp"
 
 #include <cstring>
 #include <stdexcept>

@@ -10,7 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "planner/daemon/rpc_error.hpp"
+#include "planner/rpc/rpc_error.hpp"
 
 namespace lsp::planner {
 

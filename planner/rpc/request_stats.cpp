@@ -1,4 +1,4 @@
-#include "planner/daemon/request_stats.hpp"
+#include "planner/rpc/request_stats.hpp"
 
 #include <algorithm>
 #include <cmath>

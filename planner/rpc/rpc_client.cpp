@@ -1,4 +1,4 @@
-#include "planner/daemon/rpc_client.hpp"
+#include "planner/rpc/rpc_client.hpp"
 
 #include <poll.h>
 #include <sys/socket.h>

@@ -9,8 +9,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "planner/daemon/unique_fd.hpp"
-#include "planner/daemon/unix_socket.hpp"
+#include "planner/rpc/unique_fd.hpp"
+#include "planner/rpc/unix_socket.hpp"
 
 namespace lsp::planner {
 

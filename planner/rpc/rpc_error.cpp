@@ -1,4 +1,4 @@
-#include "planner/daemon/rpc_error.hpp"
+#include "planner/rpc/rpc_error.hpp"
 
 namespace lsp::planner {
 

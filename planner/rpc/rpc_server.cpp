@@ -1,4 +1,4 @@
-#include "planner/daemon/rpc_server.hpp"
+#include "planner/rpc/rpc_server.hpp"
 
 #include <poll.h>
 #include <sys/eventfd.h>
@@ -13,11 +13,11 @@
 
 #include <spdlog/spdlog.h>
 
-#include "planner/daemon/line_framer.hpp"
-#include "planner/daemon/rpc_error.hpp"
-#include "planner/daemon/signal_pipe.hpp"
-#include "planner/daemon/wire_text.hpp"
-#include "planner/daemon/worker_pool.hpp"
+#include "planner/rpc/line_framer.hpp"
+#include "planner/rpc/rpc_error.hpp"
+#include "planner/rpc/signal_pipe.hpp"
+#include "planner/rpc/wire_text.hpp"
+#include "planner/rpc/worker_pool.hpp"
 
 namespace lsp::planner {
 

@@ -25,8 +25,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "planner/daemon/dispatcher.hpp"
-#include "planner/daemon/unix_socket.hpp"
+#include "planner/rpc/dispatcher.hpp"
+#include "planner/rpc/unix_socket.hpp"
 
 namespace lsp::planner {
 

@@ -1,4 +1,4 @@
-#include "planner/daemon/signal_pipe.hpp"
+#include "planner/rpc/signal_pipe.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>

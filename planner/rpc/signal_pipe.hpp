@@ -5,7 +5,7 @@
 #include <csignal>
 #include <vector>
 
-#include "planner/daemon/unique_fd.hpp"
+#include "planner/rpc/unique_fd.hpp"
 
 namespace lsp::planner {
 

@@ -1,4 +1,4 @@
-#include "planner/daemon/unix_socket.hpp"
+#include "planner/rpc/unix_socket.hpp"
 
 #include <fcntl.h>
 #include <sys/socket.h>

@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "planner/daemon/unique_fd.hpp"
+#include "planner/rpc/unique_fd.hpp"
 
 namespace lsp::planner {
 

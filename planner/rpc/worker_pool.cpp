@@ -1,4 +1,4 @@
-#include "planner/daemon/worker_pool.hpp"
+#include "planner/rpc/worker_pool.hpp"
 
 #include <stdexcept>
 #include <string>

@@ -39,12 +39,12 @@ if [[ -n "$render_only" ]]; then
 fi
 
 [[ $(id -u) -eq 0 ]] || { echo "install.sh: run as root (it writes $prefix, /var/lib and $unit_dir)" >&2; exit 1; }
-for b in lsp-plannerd lsp-plan; do
-  [[ -x "$build/planner/daemon/$b" ]] || { echo "install.sh: $build/planner/daemon/$b is not built (bash scripts/build.sh)" >&2; exit 1; }
+for b in planner/daemon/lsp-plannerd planner/client/lsp-plan; do
+  [[ -x "$build/$b" ]] || { echo "install.sh: $build/$b is not built (bash scripts/build.sh)" >&2; exit 1; }
 done
 ls "$store_src"/*.h5 > /dev/null 2>&1 || { echo "install.sh: no trained models in $store_src (lsp-train train all --store $store_src)" >&2; exit 1; }
 install -d "$prefix/bin" "$prefix/share/lsp" /var/lib/lsp-plannerd/store
-install -m 0755 "$build/planner/daemon/lsp-plannerd" "$build/planner/daemon/lsp-plan" "$prefix/bin/"
+install -m 0755 "$build/planner/daemon/lsp-plannerd" "$build/planner/client/lsp-plan" "$prefix/bin/"
 rm -rf "$prefix/share/lsp/domains"
 cp -r models/domains "$prefix/share/lsp/domains"
 cp README.md "$prefix/share/lsp/README.md"

@@ -16,7 +16,7 @@
 #include <stdexcept>
 #include <thread>
 
-#include "planner/daemon/unix_socket.hpp"
+#include "planner/rpc/unix_socket.hpp"
 
 extern char** environ;
 

@@ -11,7 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "planner/daemon/unique_fd.hpp"
+#include "planner/rpc/unique_fd.hpp"
 
 namespace lsp::planner::test {
 

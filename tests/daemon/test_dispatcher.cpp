@@ -9,11 +9,11 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include "planner/daemon/dispatcher.hpp"
-#include "planner/daemon/params.hpp"
-#include "planner/daemon/request_stats.hpp"
-#include "planner/daemon/rpc_error.hpp"
-#include "planner/daemon/snapshot.hpp"
+#include "planner/rpc/dispatcher.hpp"
+#include "planner/rpc/params.hpp"
+#include "planner/rpc/request_stats.hpp"
+#include "planner/rpc/rpc_error.hpp"
+#include "planner/rpc/snapshot.hpp"
 
 using namespace lsp::planner;
 using nlohmann::json;

@@ -5,7 +5,7 @@
 
 #include <catch2/catch.hpp>
 
-#include "planner/daemon/line_framer.hpp"
+#include "planner/rpc/line_framer.hpp"
 
 using lsp::planner::Frame;
 using lsp::planner::LineFramer;

@@ -14,9 +14,9 @@
 #include <nlohmann/json.hpp>
 
 #include "daemon_harness.hpp"
-#include "planner/daemon/plan_args.hpp"
-#include "planner/daemon/plan_format.hpp"
-#include "planner/daemon/plan_svg.hpp"
+#include "planner/client/plan_args.hpp"
+#include "planner/client/plan_format.hpp"
+#include "planner/client/plan_svg.hpp"
 
 using namespace lsp::planner;
 using nlohmann::json;
@@ -421,7 +421,6 @@ TEST_CASE("the SVG is well formed, has one footprint per subgoal and stays insid
                     Contains("result.solutions[0].subgoals[1].object: expected an array of 6 numbers"));
 }
 
-#if defined(LSP_TRAIN_PATH)
 TEST_CASE("lsp-plan plan and verify against a real daemon with a tiny trained store", "[plan_client][integration][slow]") {
   using namespace lsp::planner::test;
   TempDir dir;
@@ -544,4 +543,3 @@ TEST_CASE("lsp-plan plan and verify against a real daemon with a tiny trained st
 TEST_CASE("lsp-plan plan and verify against a real daemon with a tiny trained store", "[plan_client][integration][slow]") {
   WARN("skipped: lsp-train is not built in this tree, so no store can be trained for the daemon");
 }
-#endif

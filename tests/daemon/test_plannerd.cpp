@@ -18,7 +18,8 @@
 #include <nlohmann/json.hpp>
 
 #include "daemon_harness.hpp"
-#include "planner/daemon/rpc_error.hpp"
+#include "common/store/model_store.hpp"
+#include "planner/rpc/rpc_error.hpp"
 
 using namespace lsp::planner;
 using namespace lsp::planner::test;
@@ -402,8 +403,6 @@ TEST_CASE("lsp-plan exit codes and output", "[daemon][integration]") {
   CHECK_THAT(out, Catch::Contains("generation  3"));
 }
 
-#if LSP_TEST_HAVE_STORE
-#include "common/store/model_store.hpp"
 
 TEST_CASE("skills serves the store's models; a corrupt model fails reload and start", "[daemon][integration]") {
   TempDir dir;
@@ -445,8 +444,6 @@ TEST_CASE("skills serves the store's models; a corrupt model fails reload and st
   CHECK(refused.process().wait(milliseconds(10000)) == 1);
   CHECK_THAT(refused.log(), Catch::Contains("broken.h5"));
 }
-#endif
-
 TEST_CASE("a method name cut inside a UTF-8 character keeps its reply's id and its batch", "[daemon][integration]") {
   TempDir dir;
   Daemon d(dir, dir.file("d.sock"));

@@ -19,8 +19,8 @@
 #include "common/store/model_store.hpp"
 #include "common/tt/optimize.hpp"
 #include "daemon_harness.hpp"
-#include "planner/daemon/rpc_client.hpp"
-#include "planner/daemon/rpc_error.hpp"
+#include "planner/rpc/rpc_client.hpp"
+#include "planner/rpc/rpc_error.hpp"
 #include "tests/planner/planner_fixtures.hpp"
 
 using namespace lsp::planner;

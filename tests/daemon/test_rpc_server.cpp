@@ -13,10 +13,10 @@
 #include <nlohmann/json.hpp>
 
 #include "daemon_harness.hpp"
-#include "planner/daemon/load_generator.hpp"
-#include "planner/daemon/rpc_error.hpp"
-#include "planner/daemon/rpc_server.hpp"
-#include "planner/daemon/unix_socket.hpp"
+#include "planner/bench/load_generator.hpp"
+#include "planner/rpc/rpc_error.hpp"
+#include "planner/rpc/rpc_server.hpp"
+#include "planner/rpc/unix_socket.hpp"
 
 using namespace lsp::planner;
 using namespace lsp::planner::test;

@@ -1,23 +1,12 @@
-# Planner tests, one executable per part; each is added once its source and its library exist.
-# To add a part: append it to the list and set planner_<part>_libs to the libraries it links.
-set(planner_pddl_libs lsp_pddl)
-set(planner_core_parts geometry optimizer mcts lsp request verification service bench folded symbolic_start)
-foreach(part ${planner_core_parts})
-  set(planner_${part}_libs lsp_planner)
+# Planner tests, one executable per part. To add a part: append it to the list.
+lsp_add_test(test_planner_pddl SOURCES test_pddl.cpp LIBS lsp_pddl)
+target_compile_definitions(test_planner_pddl PRIVATE LSP_DOMAINS_DIR="${PROJECT_SOURCE_DIR}/models/domains")
+foreach(part geometry optimizer mcts lsp request verification service bench folded symbolic_start)
+  lsp_add_test(test_planner_${part} SOURCES test_${part}.cpp LIBS lsp_planner)
+  target_compile_definitions(test_planner_${part} PRIVATE LSP_DOMAINS_DIR="${PROJECT_SOURCE_DIR}/models/domains")
 endforeach()
-set(planner_verification_libs lsp_planner lsp_policy)
-set(planner_service_libs lsp_planner lsp_policy)
 
-foreach(part pddl ${planner_core_parts})
-  set(libs_ok TRUE)
-  foreach(lib ${planner_${part}_libs})
-    if(NOT TARGET ${lib})
-      set(libs_ok FALSE)
-    endif()
-  endforeach()
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_${part}.cpp AND libs_ok)
-    lsp_add_test(test_planner_${part} SOURCES test_${part}.cpp LIBS ${planner_${part}_libs})
-    target_compile_definitions(test_planner_${part} PRIVATE
-      LSP_DOMAINS_DIR="${PROJECT_SOURCE_DIR}/models/domains")
-  endif()
-endforeach()
+# lsp-plan-bench end to end (trains a tiny store with lsp-train).
+lsp_add_test(test_plan_bench SOURCES test_plan_bench.cpp LIBS lsp_report)
+target_compile_definitions(test_plan_bench PRIVATE LSP_PLAN_BENCH_BINARY="$<TARGET_FILE:lsp-plan-bench>")
+add_dependencies(test_plan_bench lsp-plan-bench)

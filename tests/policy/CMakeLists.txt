@@ -1,3 +1,1 @@
-if(TARGET lsp_policy)
-  lsp_add_test(test_policy SOURCES test_tt_policy.cpp test_rollout.cpp LIBS lsp_policy)
-endif()
+lsp_add_test(test_policy SOURCES test_tt_policy.cpp test_rollout.cpp LIBS lsp_policy)

@@ -1,6 +1,5 @@
-// lsp-bench: the report writers (CSV round trip, mean ± std, SVG), and every paper-table subcommand
-// end to end on a tiny budget, parsing back the CSV it writes (documented columns, row count, finite
-// values).
+// The report writers (CSV round trip, mean ± std, SVG), and `lsp-bench skills` end to end on a tiny
+// budget, parsing back the CSV it writes (documented columns, row count, finite values).
 #include <catch2/catch.hpp>
 
 #include <sys/wait.h>
@@ -15,60 +14,21 @@
 #include <vector>
 
 #include "tests/temp_dir.hpp"
-#include "trainer/bench/bench_report.hpp"
+#include "common/report/bench_report.hpp"
+#include "tests/bench_run.hpp"
 
 namespace fs = std::filesystem;
-using namespace lsp::trainer::bench;
+using namespace lsp::report;
 
 namespace {
 
 using TempDir = lsp::test::TempDir;
+using lsp::test::check_numbers;
+using lsp::test::Run;
+using lsp::test::slurp;
+using lsp::test::well_formed_svg;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
-struct Run {
-  int code = -1;
-  std::string out, err;
-};
-
-Run run_bench(const std::string& args, const fs::path& dir) {
-  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-  const std::string cmd = std::string(LSP_BENCH_BINARY) + " --log-level warn " + args + " >" + out.string() + " 2>" + err.string();
-  const int status = std::system(cmd.c_str());
-  Run r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
-}
-
-// Every cell of `numeric` columns parses as a finite number; a cell in `optional` may also be "NA".
-void check_numbers(const Table& t, const std::vector<std::string>& numeric, const std::vector<std::string>& optional = {}) {
-  for (size_t c = 0; c < t.columns.size(); ++c) {
-    const bool num = std::find(numeric.begin(), numeric.end(), t.columns[c]) != numeric.end();
-    const bool opt = std::find(optional.begin(), optional.end(), t.columns[c]) != optional.end();
-    if (!num && !opt) continue;
-    for (const auto& row : t.rows) {
-      INFO("column " << t.columns[c] << " cell '" << row[c] << "'");
-      if (opt && row[c] == "NA") continue;
-      size_t used = 0;
-      double v = NAN;
-      REQUIRE_NOTHROW(v = std::stod(row[c], &used));
-      CHECK(used == row[c].size());
-      CHECK(std::isfinite(v));
-    }
-  }
-}
-
-bool well_formed_svg(const fs::path& p) {
-  const std::string s = slurp(p);
-  return s.rfind("<svg xmlns=\"http://www.w3.org/2000/svg\"", 0) == 0 && s.size() > 20 && s.substr(s.size() - 7) == "</svg>\n";
-}
+Run run_bench(const std::string& args, const fs::path& dir) { return lsp::test::run_bench(LSP_BENCH_BINARY, args, dir); }
 
 }  // namespace
 
@@ -116,12 +76,9 @@ TEST_CASE("write_svg writes a standalone SVG and refuses series of the wrong len
   REQUIRE_THROWS_WITH(write_svg(c, dir.path() / "bad.svg"), "BarChart 't <&>': series 'paper' has 1 values for 2 groups");
 }
 
-#ifdef LSP_BENCH_BINARY
-TEST_CASE("lsp-bench skills, optimizers, planners and daemon run end to end on a tiny budget", "[bench][slow]") {
+TEST_CASE("lsp-bench skills runs end to end on a tiny budget", "[bench][slow]") {
   TempDir dir;
   const fs::path store = dir.path() / "store";
-
-
   {
     // Table I: two skills, one seed, the tiny budget, as a batch in a results folder.
     const Run r = run_bench("skills --budget tiny --seeds 1 --skills pivot pull --starts 16 --pairs 16 --curve-starts 4 --curve-pairs 4 "
@@ -154,76 +111,4 @@ TEST_CASE("lsp-bench skills, optimizers, planners and daemon run end to end on a
     CHECK(well_formed_svg(dir.path() / "curves" / "table1_tiny_pivot.svg"));
     CHECK(well_formed_svg(dir.path() / "curves" / "table1_tiny_pull.svg"));
   }
-  {
-    // Table II: one initialisation per domain with small optimiser budgets; trains the missing skills (tiny).
-    const std::string options = R"('{"cem-md": {"population": 100, "max_iterations": 10}, "shooting": {"samples": 500, "batch": 250},)"
-                                R"( "ttgo": {"nodes": 4, "rmax": 4, "max_sweeps": 2, "samples": 10, "refine_iterations": 2, "refine_population": 50}}')";
-    const Run r = run_bench("optimizers --store " + store.string() + " --train-profile tiny --inits 1 --threads 1 --options " + options + " --csv " +
-                                (dir.path() / "opt.csv").string() + " --svg " + (dir.path() / "opt.svg").string(),
-                            dir.path());
-    INFO(r.err);
-    REQUIRE(r.code == 0);
-    CHECK(r.out.find("Table II") != std::string::npos);
-    const Table t = read_csv(dir.path() / "opt.csv");
-    CHECK(t.columns == std::vector<std::string>{"domain", "skeleton", "init", "seed", "optimizer", "error", "objective", "violation", "seconds",
-                                                "approximation_seconds", "inference_seconds", "evaluations", "iterations"});
-    CHECK(t.rows.size() == 9u);  // 3 domains x 1 initialisation x 3 optimisers
-    check_numbers(t, {"init", "seed", "error", "objective", "violation", "seconds", "approximation_seconds", "inference_seconds", "evaluations",
-                      "iterations"});
-    CHECK(well_formed_svg(dir.path() / "opt.svg"));
-  }
-  {
-    // Table III: one target per domain, small searches.
-    const Run r = run_bench("planners --store " + store.string() + " --train-profile tiny --targets 1 --solutions 1 --max-iterations 10 --threads 1 --csv " +
-                                (dir.path() / "plan.csv").string() + " --svg " + (dir.path() / "plan.svg").string(),
-                            dir.path());
-    INFO(r.err);
-    REQUIRE(r.code == 0);
-    CHECK(r.out.find("Table III") != std::string::npos);
-    const Table t = read_csv(dir.path() / "plan.csv");
-    CHECK(t.columns == std::vector<std::string>{"domain", "target", "method", "symbolic_goal", "solved", "first_solution_s", "elapsed_s",
-                                                "solutions", "best_skeleton", "sequence_length", "cumulative_reward", "final_error", "status",
-                                                "skeletons"});
-    CHECK(t.rows.size() == 9u);  // 3 domains x 1 target x (lsp, lsp_goal, stap)
-    check_numbers(t, {"target", "symbolic_goal", "solved", "elapsed_s", "solutions"}, {"first_solution_s", "sequence_length", "cumulative_reward", "final_error"});
-    for (const auto& row : t.rows) {
-      INFO(row[0] << " " << row[2]);
-      // Solved rows have every quality number; the normalised cumulative reward is at most the length.
-      if (row[4] == "1") {
-        CHECK(row[5] != "NA");
-        CHECK(std::stod(row[10]) >= 0.0);
-        CHECK(std::stod(row[10]) <= std::stod(row[9]));
-      } else {
-        CHECK(row[5] == "NA");
-      }
-    }
-    CHECK(well_formed_svg(dir.path() / "plan.svg"));
-  }
-#ifdef LSP_BENCH_HAS_DAEMON_TEST
-  {
-    // The daemon on a temporary socket with the tiny store, 1 and 2 clients, 2 requests each.
-    const Run r = run_bench("daemon --store " + store.string() + " --clients 1 2 --requests 2 --max-iterations 10 --threads 1 --csv " +
-                                (dir.path() / "daemon.csv").string() + " --svg " + (dir.path() / "daemon.svg").string(),
-                            dir.path());
-    INFO(r.err);
-    REQUIRE(r.code == 0);
-    CHECK(r.out.find("exit code after SIGTERM: 0 (clean)") != std::string::npos);
-    const Table t = read_csv(dir.path() / "daemon.csv");
-    const std::vector<std::string> numeric{"clients", "requests", "failed", "unsolved", "elapsed_s", "throughput_per_s", "p50_ms", "p90_ms", "p99_ms",
-                                           "server_p50_ms"};
-    std::vector<std::string> columns{"converge"};
-    columns.insert(columns.end(), numeric.begin(), numeric.end());
-    CHECK(t.columns == columns);
-    // Both request modes (converged plans, then "converge": false), each with 1 and 2 clients.
-    REQUIRE(t.rows.size() == 4u);
-    check_numbers(t, numeric);
-    for (std::size_t i = 0; i < 4; ++i) {
-      CHECK(t.rows[i][0] == (i < 2 ? "true" : "false"));
-      CHECK(t.rows[i][2] == (i % 2 == 0 ? "2" : "4"));
-      CHECK(t.rows[i][3] == "0");
-    }
-    CHECK(well_formed_svg(dir.path() / "daemon.svg"));
-  }
-#endif
 }
-#endif

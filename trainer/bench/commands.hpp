@@ -13,11 +13,5 @@ void add_tt_bench(CLI::App& app);
 
 /// `lsp-bench skills`: paper Table I (TTPI vs SAC / PPO: success rate, value prediction, training time).
 void add_skills_bench(CLI::App& app);
-/// `lsp-bench optimizers`: paper Table II (TTGO, random shooting, CEM-MD on the three domains).
-void add_optimizers_bench(CLI::App& app);
-/// `lsp-bench planners`: paper Table III (LSP vs the STAP-style baseline).
-void add_planners_bench(CLI::App& app);
-/// `lsp-bench daemon`: lsp-plannerd throughput and latency under 1, 4 and 16 concurrent clients.
-void add_daemon_bench(CLI::App& app);
 
 }  // namespace lsp::trainer

@@ -1,4 +1,4 @@
-// lsp-bench: benchmarks of the LSP engine. A thin dispatcher: every subcommand registers itself below.
+// lsp-bench: benchmarks of the TT engine and the skill training (the planner's are lsp-plan-bench). A thin dispatcher: every subcommand registers itself below.
 #include <exception>
 #include <string>
 
@@ -10,7 +10,7 @@
 
 int main(int argc, char** argv) {
   spdlog::set_default_logger(spdlog::stderr_color_mt("lsp-bench"));
-  CLI::App app{"lsp-bench: benchmarks of the LSP engine (tables on stdout, progress on stderr)"};
+  CLI::App app{"lsp-bench: benchmarks of the TT engine and of skill training (tables on stdout, progress on stderr); the planner's are in lsp-plan-bench"};
   std::string log_level = "info";
   app.add_option("--log-level", log_level, "stderr verbosity: trace, debug, info, warn, error, off (default info)")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
@@ -19,16 +19,7 @@ int main(int argc, char** argv) {
 
   // One registration line per subcommand.
   lsp::trainer::add_tt_bench(app);
-#if LSP_BENCH_HAS_TTPI
   lsp::trainer::add_skills_bench(app);
-#endif
-#if LSP_BENCH_HAS_PLANNER
-  lsp::trainer::add_optimizers_bench(app);
-  lsp::trainer::add_planners_bench(app);
-#endif
-#if LSP_BENCH_HAS_DAEMON
-  lsp::trainer::add_daemon_bench(app);
-#endif
 
   try {
     app.parse(argc, argv);

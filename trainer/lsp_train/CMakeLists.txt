@@ -1,7 +1,3 @@
 # lsp-train: trains the skill library with TTPI into the model store, evaluates and inspects it.
-if(NOT TARGET lsp_ttpi)
-  message(STATUS "lsp-train: skipped until lsp_ttpi exists")
-  return()
-endif()
 add_executable(lsp-train main.cpp)
 target_link_libraries(lsp-train PRIVATE lsp_ttpi lsp_policy lsp_store CLI11::CLI11 spdlog::spdlog OpenMP::OpenMP_CXX)

@@ -79,10 +79,10 @@ void check_store_dir(const fs::path& dir) {
   if (!fs::is_directory(dir)) throw InputError("--store: '" + dir.string() + "' is not a directory");
 }
 
-int run_train(const std::string& skill, const fs::path& store, const trainer::TrainRequest& req, int threads) {
-  check_skill(skill, true);
+int run_train(const std::vector<std::string>& requested, const fs::path& store, const trainer::TrainRequest& req, int threads) {
+  for (const auto& s : requested) check_skill(s, requested.size() == 1);
   set_threads(threads);
-  const std::vector<std::string> names = skill == "all" ? skills::skill_names() : std::vector<std::string>{skill};
+  const std::vector<std::string> names = requested.front() == "all" ? skills::skill_names() : requested;
   // Validate every flag before touching the store or training anything.
   try {
     for (const auto& n : names) trainer::resolve_profile(n, req);
@@ -201,15 +201,16 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
 
   std::string skill, store = "models/store", profile = "quick", format = "text";
+  std::vector<std::string> train_names;
   int threads = 0;
   std::optional<int> iterations, rmax, nodes, backups, top_k, starts, pairs;
   std::optional<int> horizon;
   std::optional<double> eps, fraction;
   std::optional<std::uint64_t> seed;
 
-  auto* train = app.add_subcommand("train", "Train SKILL (push, pivot, pull, pick, place) or all of them; writes STORE/SKILL.h5 atomically. "
-                                            "Ctrl-C stops after the current iteration and keeps the last completed model.");
-  train->add_option("skill", skill, "Skill to train: push, pivot, pull, pick, place, or all")->required();
+  auto* train = app.add_subcommand("train", "Train SKILL... (push, pivot, pull, pick, place) or all of them, in order; writes STORE/SKILL.h5 "
+                                            "atomically. Ctrl-C stops after the current iteration and keeps the last completed model.");
+  train->add_option("skill", train_names, "Skills to train: one or more of push, pivot, pull, pick, place, or all")->required();
   train->add_option("--store", store, "Model store directory (created if missing; must be writable)")->capture_default_str();
   train->add_option("--profile", profile, "Training profile: quick (whole library in minutes), paper (Table I targets), tiny (smoke test)")
       ->capture_default_str();
@@ -261,7 +262,7 @@ int main(int argc, char** argv) {
       req.nodes = nodes;
       req.backups = backups;
       req.top_k = top_k;
-      return run_train(skill, store, req, threads);
+      return run_train(train_names, store, req, threads);
     }
     if (*eval) return run_eval(skill, store, starts, pairs, seed, horizon, fraction, format, threads);
     if (*info) return run_info(skill, store);

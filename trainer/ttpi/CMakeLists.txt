@@ -1,9 +1,5 @@
 # TTPI: the trainer of the skill library (value and advantage by TT-cross), training profiles,
 # evaluation metrics (success rate, value prediction) and training into the model store.
-if(NOT TARGET lsp_policy)
-  message(STATUS "lsp_ttpi: skipped until lsp_policy exists")
-  return()
-endif()
 add_library(lsp_ttpi ttpi.cpp metrics.cpp profiles.cpp skill_store.cpp)
 target_include_directories(lsp_ttpi PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(lsp_ttpi PRIVATE LSP_VERSION="${PROJECT_VERSION}")

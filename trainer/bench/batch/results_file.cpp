@@ -11,7 +11,7 @@
 
 #include <spdlog/spdlog.h>
 
-#include "trainer/bench/bench_report.hpp"
+#include "common/report/bench_report.hpp"
 
 namespace lsp::trainer::batch {
 namespace {
@@ -32,7 +32,7 @@ ResultsFile::ResultsFile(const std::filesystem::path& file, std::vector<std::str
   if (columns_.empty() || columns_.front() != "id") throw std::invalid_argument("ResultsFile: the first column must be 'id'");
   std::error_code ec;
   if (!std::filesystem::exists(file_, ec)) {
-    const std::string header = bench::csv_line(columns_);
+    const std::string header = report::csv_line(columns_);
     const int fd = ::open(file_.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0644);
     if (fd < 0) io_error(file_, "cannot create");
     if (::write(fd, header.data(), header.size()) != static_cast<ssize_t>(header.size()) || ::fsync(fd) != 0) {
@@ -59,7 +59,7 @@ ResultsFile::ResultsFile(const std::filesystem::path& file, std::vector<std::str
     if (ec) throw std::runtime_error("results file '" + file_.string() + "': cannot cut the incomplete last line: " + ec.message());
     text.resize(keep);
   }
-  const bench::Table t = bench::parse_csv(text, file_.string());
+  const report::Table t = report::parse_csv(text, file_.string());
   if (t.columns != columns_)
     throw std::runtime_error("results file '" + file_.string() + "': its columns (" + join_header(t.columns) + ") are not this batch's (" +
                              join_header(columns_) + "); use another results folder");
@@ -92,7 +92,7 @@ void ResultsFile::append(const Row& row) {
     const auto it = row.find(c);
     cells.push_back(it == row.end() ? "" : it->second);
   }
-  const std::string line = bench::csv_line(cells);
+  const std::string line = report::csv_line(cells);
   // One write of the whole line with O_APPEND: a concurrent reader or a kill sees all of it or a torn
   // tail without newline, which the next open drops.
   const int fd = ::open(file_.c_str(), O_WRONLY | O_APPEND);

@@ -8,7 +8,7 @@
 #include <fstream>
 #include <stdexcept>
 
-#include "trainer/bench/bench_report.hpp"
+#include "common/report/bench_report.hpp"
 
 namespace lsp::trainer::table1 {
 
@@ -51,17 +51,17 @@ std::string cell(double v) {
 double number(const std::string& s) { return s == "NA" || s.empty() ? std::nan("") : std::stod(s); }
 
 void write_curve(const std::filesystem::path& dir, const std::vector<CurvePoint>& points) {
-  bench::Table t;
+  report::Table t;
   t.columns = {"clock_seconds", "transitions", "success", "value_prediction", "validation_success"};
   for (const CurvePoint& p : points)
     t.add_row({cell(p.clock_seconds), cell(p.transitions), cell(p.success), cell(p.value_prediction), cell(p.validation_success)});
-  bench::write_csv(t, dir / "curve.csv");
+  report::write_csv(t, dir / "curve.csv");
 }
 
 std::vector<CurvePoint> read_curve(const std::filesystem::path& dir) {
   std::vector<CurvePoint> out;
   if (!std::filesystem::exists(dir / "curve.csv")) return out;
-  const bench::Table t = bench::read_csv(dir / "curve.csv");
+  const report::Table t = report::read_csv(dir / "curve.csv");
   for (const auto& r : t.rows) out.push_back({number(r[0]), number(r[1]), number(r[2]), number(r[3]), number(r[4])});
   return out;
 }

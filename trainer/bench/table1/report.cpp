@@ -5,8 +5,8 @@
 #include <map>
 #include <set>
 
-#include "trainer/bench/bench_report.hpp"
-#include "trainer/bench/line_chart.hpp"
+#include "common/report/bench_report.hpp"
+#include "common/report/line_chart.hpp"
 #include "trainer/bench/table1/budgets.hpp"
 #include "trainer/bench/table1/job_common.hpp"
 #include "trainer/ttpi/metrics.hpp"
@@ -14,16 +14,16 @@
 namespace lsp::trainer::table1 {
 namespace {
 
-using bench::fixed;
+using report::fixed;
 
 std::string method_label(const std::string& m) { return m == "ttpi" ? "TTPI" : m == "sac" ? "SAC" : m == "ppo" ? "PPO" : m; }
 
 struct Stats {
-  bench::MeanStd ms;
+  report::MeanStd ms;
   double min = NAN;
 };
 Stats stats(const std::vector<double>& v) {
-  Stats s{bench::mean_std(v), NAN};
+  Stats s{report::mean_std(v), NAN};
   for (double x : v)
     if (std::isfinite(x)) s.min = std::isfinite(s.min) ? std::min(s.min, x) : x;
   return s;
@@ -36,7 +36,7 @@ std::string show(const Stats& s, int d) {
 }  // namespace
 
 void report(const BatchRequest& req, const std::filesystem::path& dir, const ReportFiles& files, std::ostream& out) {
-  const bench::Table raw = bench::read_csv(dir / "results.csv");
+  const report::Table raw = report::read_csv(dir / "results.csv");
   std::vector<batch::Row> rows;
   for (const auto& cells : raw.rows) {
     batch::Row r;
@@ -50,7 +50,7 @@ void report(const BatchRequest& req, const std::filesystem::path& dir, const Rep
     if (r.at("method") != "reference") continue;
     ref_source[r.at("profile") + "/" + r.at("skill")] = r.at("source") + ", success " + r.at("success_rate");
   }
-  bench::Table with_ref;
+  report::Table with_ref;
   with_ref.columns = raw.columns;
   with_ref.columns.push_back("value_prediction_reference");
   for (const auto& r : rows) {
@@ -68,17 +68,17 @@ void report(const BatchRequest& req, const std::filesystem::path& dir, const Rep
     cells.push_back(cell(v));
     with_ref.add_row(cells);
   }
-  bench::write_csv(with_ref, dir / "rows_with_reference.csv");
+  report::write_csv(with_ref, dir / "rows_with_reference.csv");
 
-  bench::Table summary;
+  report::Table summary;
   summary.columns = {"budget", "skill", "method", "seeds", "success_mean", "success_std", "success_min", "value_prediction_mean",
                      "value_prediction_std", "value_prediction_min", "vp_reference_mean", "vp_reference_std", "vp_reference_min",
                      "train_seconds_mean", "budget_seconds_mean", "transitions_mean", "paper_success", "paper_value_prediction", "paper_minutes"};
-  bench::Table curves;
+  report::Table curves;
   curves.columns = {"budget", "skill", "method", "seed", "clock_seconds", "transitions", "success", "value_prediction", "validation_success"};
   for (const std::string& bn : req.budgets) {
     const Budget& b = budget(bn);
-    bench::Table t;
+    report::Table t;
     t.columns = {"skill", "method", "seeds", "success mean ± std (min)", "success (paper)", "value pred. own returns", "value pred. (paper)",
                  "value pred. reference", "train s (mean)", "transitions (mean)", "time min (paper)"};
     for (const std::string& skill : req.skills) {
@@ -114,7 +114,7 @@ void report(const BatchRequest& req, const std::filesystem::path& dir, const Rep
     out << "\nTable I — budget " << bn << " (" << b.help << "; " << req.starts << " starts, " << req.pairs
         << " state pairs of the whole box, the same for every method; seeds 1.." << req.seeds << "; mean ± std (min) over seeds; "
         << "training time on the " << req.clock << " clock)\n\n";
-    bench::print_markdown(t, out);
+    report::print_markdown(t, out);
     out << "\nReference returns (value pred. reference):";
     for (const std::string& skill : req.skills) {
       const auto it = ref_source.find(b.ttpi_profile + "/" + skill);
@@ -122,18 +122,18 @@ void report(const BatchRequest& req, const std::filesystem::path& dir, const Rep
     }
     out << "\n";
   }
-  bench::write_csv(curves, dir / "curves.csv");
-  if (!files.csv.empty()) bench::write_csv(summary, files.csv);
+  report::write_csv(curves, dir / "curves.csv");
+  if (!files.csv.empty()) report::write_csv(summary, files.csv);
 
   if (!files.svg_dir.empty()) {
     std::filesystem::create_directories(files.svg_dir);
     for (const std::string& bn : req.budgets)
       for (const std::string& skill : req.skills) {
-        bench::LineChart succ{"Table I " + bn + ", " + skill + ": success on the curve starts", "training time, s (" + req.clock + " clock)",
+        report::LineChart succ{"Table I " + bn + ", " + skill + ": success on the curve starts", "training time, s (" + req.clock + " clock)",
                               "success rate", {}, true, 0.0, 1.0};
-        bench::LineChart pred{"Table I " + bn + ", " + skill + ": value prediction on the curve pairs", succ.x_label, "value prediction", {},
+        report::LineChart pred{"Table I " + bn + ", " + skill + ": value prediction on the curve pairs", succ.x_label, "value prediction", {},
                               true, 0.0, 1.0};
-        std::map<std::string, std::pair<bench::LineSeries, bench::LineSeries>> lines;
+        std::map<std::string, std::pair<report::LineSeries, report::LineSeries>> lines;
         for (const auto& r : curves.rows) {
           if (r[0] != bn || r[1] != skill) continue;
           const std::string key = r[2] + "/" + r[3];
@@ -145,15 +145,15 @@ void report(const BatchRequest& req, const std::filesystem::path& dir, const Rep
           p.y.push_back(number(r[7]));
         }
         for (auto& [k, sp] : lines) succ.series.push_back(sp.first), pred.series.push_back(sp.second);
-        bench::write_svg(std::vector<bench::LineChart>{succ, pred}, files.svg_dir / ("table1_" + bn + "_" + skill + ".svg"));
+        report::write_svg(std::vector<report::LineChart>{succ, pred}, files.svg_dir / ("table1_" + bn + "_" + skill + ".svg"));
       }
   }
   if (!files.svg.empty() && !req.budgets.empty()) {
     const std::string bn = req.budgets.front();
-    bench::BarChart sc{"Table I (" + bn + "): success rate, mean over seeds", "success rate", req.skills, {}, false};
-    bench::BarChart vc{"Table I (" + bn + "): value prediction (own returns), mean over seeds", "fraction of pairs ordered right", req.skills, {}, false};
+    report::BarChart sc{"Table I (" + bn + "): success rate, mean over seeds", "success rate", req.skills, {}, false};
+    report::BarChart vc{"Table I (" + bn + "): value prediction (own returns), mean over seeds", "fraction of pairs ordered right", req.skills, {}, false};
     for (const std::string& m : req.methods) {
-      bench::BarSeries s{method_label(m), {}, {}}, ps{method_label(m) + " (paper)", {}, {}}, v{method_label(m), {}, {}},
+      report::BarSeries s{method_label(m), {}, {}}, ps{method_label(m) + " (paper)", {}, {}}, v{method_label(m), {}, {}},
           pv{method_label(m) + " (paper)", {}, {}};
       for (const std::string& skill : req.skills) {
         double sm = NAN, vm = NAN, se = NAN, ve = NAN;
@@ -165,7 +165,7 @@ void report(const BatchRequest& req, const std::filesystem::path& dir, const Rep
       }
       sc.series.push_back(s), sc.series.push_back(ps), vc.series.push_back(v), vc.series.push_back(pv);
     }
-    bench::write_svg(std::vector<bench::BarChart>{sc, vc}, files.svg);
+    report::write_svg(std::vector<report::BarChart>{sc, vc}, files.svg);
   }
 }
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any, Dict, Optional, Type
 
-# Wire codes (planner/daemon/README.md): the -327xx/-326xx ones are JSON-RPC 2.0's, the -320xx ours.
+# Wire codes (planner/rpc/README.md): the -327xx/-326xx ones are JSON-RPC 2.0's, the -320xx ours.
 PARSE_ERROR = -32700
 INVALID_REQUEST = -32600
 METHOD_NOT_FOUND = -32601

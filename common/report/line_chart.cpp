@@ -1,4 +1,4 @@
-#include "trainer/bench/line_chart.hpp"
+#include "common/report/line_chart.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,9 +7,9 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "trainer/bench/svg_parts.hpp"
+#include "common/report/svg_parts.hpp"
 
-namespace lsp::trainer::bench {
+namespace lsp::report {
 namespace {
 
 constexpr double kWidth = 860, kPanel = 320, kLeft = 70, kRight = 170, kTop = 40, kBottom = 50;
@@ -90,4 +90,4 @@ void write_svg(const std::vector<LineChart>& charts, const std::filesystem::path
   write_text(file, o.str());
 }
 
-}  // namespace lsp::trainer::bench
+}  // namespace lsp::report

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-namespace lsp::trainer::bench {
+namespace lsp::report {
 
 struct LineSeries {
   /// Legend entry; series with the same name share one legend line and colour.
@@ -26,4 +26,4 @@ struct LineChart {
 /// y differ in length, std::runtime_error naming the file when it cannot be written.
 void write_svg(const std::vector<LineChart>& charts, const std::filesystem::path& file);
 
-}  // namespace lsp::trainer::bench
+}  // namespace lsp::report

@@ -1,4 +1,4 @@
-#include "planner/daemon/execute_svg.hpp"
+#include "planner/client/execute_svg.hpp"
 
 #include <algorithm>
 #include <array>

@@ -1,4 +1,4 @@
-#include "planner/daemon/plan_explanation.hpp"
+#include "planner/client/plan_explanation.hpp"
 
 #include <cstdio>
 #include <ostream>

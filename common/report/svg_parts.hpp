@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <string>
 
-namespace lsp::trainer::bench {
+namespace lsp::report {
 
 /// Text with &, <, > and " escaped for XML.
 std::string xml_escape(const std::string& s);
@@ -18,4 +18,4 @@ const char* colour(std::size_t i);
 /// Writes the text to a temporary file next to `file` and renames it; throws std::runtime_error naming it.
 void write_text(const std::filesystem::path& file, const std::string& text);
 
-}  // namespace lsp::trainer::bench
+}  // namespace lsp::report
