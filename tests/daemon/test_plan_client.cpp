@@ -539,7 +539,3 @@ TEST_CASE("lsp-plan plan and verify against a real daemon with a tiny trained st
   CHECK(lsp_plan({"plan", "--domain", "npm", "--target", "5,0.2,0.06,0,0,0"}, &out, &err) == 1);
   CHECK_THAT(err, Contains("target.object[0]"));
 }
-#else
-TEST_CASE("lsp-plan plan and verify against a real daemon with a tiny trained store", "[plan_client][integration][slow]") {
-  WARN("skipped: lsp-train is not built in this tree, so no store can be trained for the daemon");
-}
