@@ -44,7 +44,7 @@ std::vector<std::string> ids(const fs::path& results) {
   if (!fs::exists(results)) return out;
   const std::string text = slurp(results);
   const auto cut = text.rfind('\n');
-  const auto t = report::parse_csv(text.substr(0, cut == std::string::npos ? 0 : cut + 1), results.string());
+  const auto t = lsp::report::parse_csv(text.substr(0, cut == std::string::npos ? 0 : cut + 1), results.string());
   for (const auto& r : t.rows) out.push_back(r[0]);
   return out;
 }
@@ -152,7 +152,7 @@ TEST_CASE("lsp-bench skills: a batch killed with SIGKILL continues without redoi
   }
   CHECK(started <= static_cast<int>(after.size()) + 1);  // --jobs 1: at most the job in flight ran twice
   // Every job left its files: a model, the learning curve and V at the evaluation pairs.
-  const auto t = report::read_csv(results);
+  const auto t = lsp::report::read_csv(results);
   for (const auto& r : t.rows) {
     INFO(r[0]);
     CHECK(fs::exists(out / "jobs" / r[0] / "pair_values.csv"));
