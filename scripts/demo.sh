@@ -27,7 +27,7 @@ for b in "$plannerd" "$plan" "$train"; do
 done
 
 step "skill library ($store)"
-skills=(push pivot pull pick place)
+mapfile -t skills < <("$train" skills)
 trained=1
 for s in "${skills[@]}"; do
   if [[ ! -f "$store/$s.h5" ]] || ! "$train" info "$s" --store "$store" > /dev/null 2>&1; then trained=0; fi

@@ -5,6 +5,7 @@
 
 #include <Eigen/Geometry>
 
+#include "common/skills/registry.hpp"
 #include "common/skills/skill.hpp"
 
 namespace lsp::skills {
@@ -69,6 +70,16 @@ Pose6 se3_in_frame(const Pose6& pose, const Pose6& frame) {
   out.head<3>() = Rf.transpose() * (pose.head<3>() - frame.head<3>());
   out.tail<3>() = rpy_of(Rf.transpose() * Rp);
   return out;
+}
+
+Pose6 pose_in_frame(const Pose6& pose, const Pose6& frame) {
+  if (pose(3) == 0.0 && pose(4) == 0.0 && frame(3) == 0.0 && frame(4) == 0.0) {
+    const Eigen::Vector3d r = se2_in_frame(Eigen::Vector3d(pose(0), pose(1), pose(5)), Eigen::Vector3d(frame(0), frame(1), frame(5)));
+    Pose6 out;
+    out << r(0), r(1), pose(2) - frame(2), 0.0, 0.0, r(2);
+    return out;
+  }
+  return se3_in_frame(pose, frame);
 }
 
 Pose6 se3_from_frame(const Pose6& rel, const Pose6& frame) {
@@ -150,29 +161,26 @@ tt::PointBatch phi_place(const tt::PointBatch& state, const tt::PointBatch& goal
   return map_se3(state, goal, "phi_place", [](const Pose6& s, const Pose6& g) { return se3_from_frame(s, g); });
 }
 
-int long_horizon_dims(const std::string& skill) {
-  if (skill == "push" || skill == "pull") return 3;
-  if (skill == "pivot") return 1;
-  if (skill == "pick" || skill == "place") return 6;
-  throw std::invalid_argument("unknown skill '" + skill + "'; allowed: push, pivot, pull, pick, place");
+int long_horizon_dims(const std::string& skill) { return skill_record(skill).world_dims; }
+
+namespace {
+tt::PointBatch map_rows(const SkillRecord& r, const RowMap& f, const tt::PointBatch& in, int in_cols, const tt::PointBatch& goal, int out_cols,
+                        const std::string& what) {
+  check(in, in_cols, goal, r.world_dims, what.c_str());
+  tt::PointBatch out = tt::PointBatch::Zero(in.rows(), out_cols);
+  for (Eigen::Index p = 0; p < in.rows(); ++p) f(&in(p, 0), &goal(goal_row(goal, p), 0), &out(p, 0));
+  return out;
 }
+}  // namespace
 
 tt::PointBatch skill_gamma(const std::string& skill, const tt::PointBatch& start, const tt::PointBatch& goal) {
-  if (skill == "push") return gamma_push(start, goal);
-  if (skill == "pull") return gamma_pull(start, goal);
-  if (skill == "pivot") return gamma_pivot(start, goal);
-  if (skill == "pick") return gamma_pick(start, goal);
-  if (skill == "place") return gamma_place(start, goal);
-  throw std::invalid_argument("unknown skill '" + skill + "'; allowed: push, pivot, pull, pick, place");
+  const SkillRecord& r = skill_record(skill);
+  return map_rows(r, r.gamma, start, r.world_dims, goal, r.state_dims, "gamma of " + skill);
 }
 
 tt::PointBatch skill_phi(const std::string& skill, const tt::PointBatch& state, const tt::PointBatch& goal) {
-  if (skill == "push") return phi_push(state, goal);
-  if (skill == "pull") return phi_pull(state, goal);
-  if (skill == "pivot") return phi_pivot(state, goal);
-  if (skill == "pick") return phi_pick(state, goal);
-  if (skill == "place") return phi_place(state, goal);
-  throw std::invalid_argument("unknown skill '" + skill + "'; allowed: push, pivot, pull, pick, place");
+  const SkillRecord& r = skill_record(skill);
+  return map_rows(r, r.phi, state, r.state_dims, goal, r.world_dims, "phi of " + skill);
 }
 
 }  // namespace lsp::skills

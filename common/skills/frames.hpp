@@ -40,6 +40,10 @@ Eigen::Matrix3d rotation_rpy(double roll, double pitch, double yaw);
 Eigen::Vector3d rpy_of(const Eigen::Matrix3d& R);
 Pose6 se3_in_frame(const Pose6& pose, const Pose6& frame);
 Pose6 se3_from_frame(const Pose6& rel, const Pose6& frame);
+/// se3_in_frame, with a fast path when neither pose has roll or pitch (then the relative pose is
+/// planar: the SE(2) map plus the height difference, 2 sin/cos and no atan2). What Γ of pick and place
+/// use: the planner evaluates it millions of times per plan.
+Pose6 pose_in_frame(const Pose6& pose, const Pose6& frame);
 
 /// Where the pusher starts on the slider for Gamma_push (the pose maps do not fix it).
 struct PushContact {
@@ -64,10 +68,10 @@ tt::PointBatch phi_pick(const tt::PointBatch& state, const tt::PointBatch& goal)
 tt::PointBatch gamma_place(const tt::PointBatch& start, const tt::PointBatch& goal);
 tt::PointBatch phi_place(const tt::PointBatch& state, const tt::PointBatch& goal);
 
-/// Number of long-horizon degrees of freedom a skill acts on (push, pull 3; pivot 1; pick, place 6).
+/// Number of long-horizon degrees of freedom a registered skill acts on (its record's world_dims).
 /// Throws std::invalid_argument for an unknown name.
 int long_horizon_dims(const std::string& skill);
-/// Gamma / Phi by skill name (push uses the default PushContact).
+/// Gamma / Phi of a registered skill (its record's, row by row; push gets the default contact).
 tt::PointBatch skill_gamma(const std::string& skill, const tt::PointBatch& start, const tt::PointBatch& goal);
 tt::PointBatch skill_phi(const std::string& skill, const tt::PointBatch& state, const tt::PointBatch& goal);
 

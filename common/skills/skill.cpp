@@ -3,9 +3,6 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "common/skills/pivot.hpp"
-#include "common/skills/push.hpp"
-#include "common/skills/velocity_skill.hpp"
 
 namespace lsp::skills {
 
@@ -54,17 +51,6 @@ void Skill::check_batch(const tt::PointBatch& x, const tt::PointBatch& u) const 
 void Skill::check_rows(const tt::PointBatch& x, Eigen::Index n, const char* what) const {
   if (x.cols() != n)
     throw std::invalid_argument(name_ + ": " + what + " batch has " + std::to_string(x.cols()) + " columns, expected " + std::to_string(n));
-}
-
-std::vector<std::string> skill_names() { return {"push", "pivot", "pull", "pick", "place"}; }
-
-std::unique_ptr<Skill> make_skill(const std::string& name, const nlohmann::json& overrides) {
-  if (name == "push") return std::make_unique<PushSkill>(overrides);
-  if (name == "pivot") return std::make_unique<PivotSkill>(overrides);
-  if (name == "pull" || name == "pick" || name == "place") return std::make_unique<VelocitySkill>(name, overrides);
-  std::string allowed;
-  for (const auto& n : skill_names()) allowed += (allowed.empty() ? "" : ", ") + n;
-  throw std::invalid_argument("unknown skill '" + name + "'; allowed: " + allowed);
 }
 
 }  // namespace lsp::skills

@@ -6,11 +6,9 @@
 
 namespace lsp::skills {
 
-VelocitySkill::VelocitySkill(const std::string& name, const nlohmann::json& o)
+VelocitySkill::VelocitySkill(const std::string& name, Space space, const nlohmann::json& o)
     : Skill(name, 0.1, "LSP choice: dt = 0.1 s (crossing the 1 m box at the speed bound takes >= 10 s = 100 steps, ~ the 1/(1 - gamma) horizon)", 1.0) {
-  const bool planar = name == "pull";
-  if (!planar && name != "pick" && name != "place")
-    throw std::invalid_argument("VelocitySkill: name '" + name + "' is not one of pull, pick, place");
+  const bool planar = space == Space::planar;
   n_pos_ = planar ? 2 : 3;
   n_ang_ = planar ? 1 : 3;
   const int n_state = planar ? 101 : 51;

@@ -17,8 +17,10 @@ namespace lsp::skills {
 
 class VelocitySkill final : public Skill {
  public:
-  /// name: "pull", "pick" or "place".
-  VelocitySkill(const std::string& name, const nlohmann::json& overrides = {});
+  /// planar: SE(2) pose (x, y, theta); spatial: SE(3) pose (x, y, z, alpha, beta, theta).
+  enum class Space { planar, spatial };
+  /// `name` is the skill's (its record's) name.
+  VelocitySkill(const std::string& name, Space space, const nlohmann::json& overrides = {});
 
   void step(const tt::PointBatch& x, const tt::PointBatch& u, tt::PointBatch& x_next) const override;
   void reward(const tt::PointBatch& x, const tt::PointBatch& u, Eigen::Ref<Eigen::VectorXd> r) const override;

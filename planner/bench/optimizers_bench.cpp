@@ -3,6 +3,7 @@
 // L2 distance between the final and the target configuration (scored coordinates, m and rad), time.
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -70,10 +71,17 @@ void run(const OptimizersConfig& cfg) {
   omp_set_num_threads(cfg.threads);
   const nlohmann::json options = nlohmann::json::parse(cfg.options, nullptr, false);
   if (!options.is_object()) throw std::invalid_argument("--options = '" + cfg.options + "' is not a JSON object");
+  const auto& names = planner::optimizer_names();
   for (const auto& [k, v] : options.items())
-    if (k != "cem-md" && k != "shooting" && k != "ttgo")
-      throw std::invalid_argument("--options: unknown optimiser '" + k + "'; allowed: cem-md, shooting, ttgo");
-  const std::vector<std::string> methods = {"ttgo", "shooting", "cem-md"};
+    if (std::find(names.begin(), names.end(), k) == names.end()) {
+      std::string allowed;
+      for (const auto& n : names) allowed += (allowed.empty() ? "" : ", ") + n;
+      throw std::invalid_argument("--options: unknown optimiser '" + k + "'; allowed: " + allowed);
+    }
+  // Table II's columns in the paper's order, then any other registered optimiser.
+  std::vector<std::string> methods = {"ttgo", "shooting", "cem-md"};
+  for (const auto& n : names)
+    if (std::find(methods.begin(), methods.end(), n) == methods.end()) methods.push_back(n);
   std::map<std::string, std::unique_ptr<planner::Optimizer>> opt;
   for (const auto& m : methods) opt[m] = planner::make_optimizer(m, options.value(m, nlohmann::json::object()));
 

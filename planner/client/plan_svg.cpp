@@ -187,12 +187,26 @@ std::string escape(const std::string& s) {
   return o;
 }
 
-std::string skill_colour(const std::string& skill) {
-  static const std::map<std::string, std::string> colours{
-      {"push", "#1f77b4"}, {"pull", "#2ca02c"}, {"pivot", "#d62728"}, {"pick", "#9467bd"}, {"place", "#e07b00"}};
-  const auto it = colours.find(skill);
-  return it == colours.end() ? "#7f7f7f" : it->second;
-}
+// One colour per skill, handed out in the (sorted) order of the skills the domain's operators run, so
+// that a skill keeps its colour in every drawing of the domain; grey for a skill the domain lacks.
+class SkillColours {
+ public:
+  explicit SkillColours(const nlohmann::json& geometry) {
+    if (geometry.is_object() && geometry.contains("operators") && geometry["operators"].is_object())
+      for (const auto& [action, op] : geometry["operators"].items()) order_.push_back(skill_of(geometry, action));
+    std::sort(order_.begin(), order_.end());
+    order_.erase(std::unique(order_.begin(), order_.end()), order_.end());
+  }
+  std::string operator()(const std::string& skill) const {
+    static const char* palette[] = {"#1f77b4", "#2ca02c", "#d62728", "#9467bd", "#e07b00", "#8c564b", "#e377c2", "#17becf", "#bcbd22"};
+    const auto it = std::find(order_.begin(), order_.end(), skill);
+    if (it == order_.end()) return "#7f7f7f";
+    return palette[static_cast<std::size_t>(it - order_.begin()) % (sizeof(palette) / sizeof(palette[0]))];
+  }
+
+ private:
+  std::vector<std::string> order_;
+};
 
 constexpr const char* kStartColour = "#8c8c8c";
 
@@ -282,6 +296,7 @@ constexpr double kPanelTitle = 18.0;
 std::string plan_svg(const nlohmann::json& geometry, const nlohmann::json& initial, const nlohmann::json& target,
                      const nlohmann::json& result, const std::string& title) {
   const Scene scene = read_scene(geometry);
+  const SkillColours skill_colour(geometry);
   Config start;
   if (scene.has_tool) start.tool = std::array<double, 3>{0, 0, 0};
   start = overlay(start, initial, "initial");
@@ -327,11 +342,17 @@ std::string plan_svg(const nlohmann::json& geometry, const nlohmann::json& initi
   top.pad(0.04);
   const double scale = std::min({kMaxScale, kTopBox / (top.u1 - top.u0), kTopBox / (top.v1 - top.v0)});
 
-  // Side view per solution: y-z (across the wall) when it pivots, x-z when it lifts (pick, place).
+  // Side view per solution: y-z (across the wall) when it flips the object (roll or pitch change),
+  // x-z when it lifts it (its height changes).
   const auto side_axis = [&](const std::vector<Step>& p) -> int {
-    bool pivot = false, lift = false;
-    for (const auto& st : p) pivot |= st.skill == "pivot", lift |= st.skill == "pick" || st.skill == "place";
-    return pivot ? 1 : lift ? 0 : -1;
+    bool flip = false, lift = false;
+    const Config* before = &start;
+    for (const auto& st : p) {
+      flip |= st.config.object[3] != before->object[3] || st.config.object[4] != before->object[4];
+      lift |= st.config.object[2] != start.object[2];
+      before = &st.config;
+    }
+    return flip ? 1 : lift ? 0 : -1;
   };
   double side_width = 0.0;
   double z_top = 0.2;

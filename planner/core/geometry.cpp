@@ -1,10 +1,14 @@
 #include "planner/core/geometry.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <set>
 #include <sstream>
 #include <stdexcept>
+
+#include "common/skills/registry.hpp"
+#include "planner/core/operators/operator_model.hpp"
 
 namespace lsp::planner {
 namespace {
@@ -65,41 +69,6 @@ VarSpec parse_var(const nlohmann::json& v, const std::string& source, const std:
   }
   if (n != 1) fail(source, field, "needs exactly one of range, values, rule");
   return s;
-}
-
-OperatorKind parse_kind(const std::string& k, const std::string& source, const std::string& field) {
-  static const std::map<std::string, OperatorKind> kinds{
-      {"planar", OperatorKind::planar},           {"pivot", OperatorKind::pivot},
-      {"grasp_carry", OperatorKind::grasp_carry}, {"tool_grasp", OperatorKind::tool_grasp},
-      {"tool_place", OperatorKind::tool_place},   {"tool_pull", OperatorKind::tool_pull},
-      {"tool_release", OperatorKind::tool_release}};
-  const auto it = kinds.find(k);
-  if (it == kinds.end())
-    fail(source, field, "unknown kind '" + k + "'; allowed: planar, pivot, grasp_carry, tool_grasp, tool_place, tool_pull, tool_release");
-  return it->second;
-}
-
-// The variables each kind accepts, and the skills it may run.
-const std::vector<std::string>& kind_vars(OperatorKind k) {
-  static const std::map<OperatorKind, std::vector<std::string>> v{
-      {OperatorKind::planar, {"x", "y", "yaw"}},          {OperatorKind::pivot, {"beta_goal"}},
-      {OperatorKind::grasp_carry, {"x", "y", "z", "yaw"}}, {OperatorKind::tool_grasp, {"s"}},
-      {OperatorKind::tool_place, {"angle"}},              {OperatorKind::tool_pull, {"distance"}},
-      {OperatorKind::tool_release, {}}};
-  return v.at(k);
-}
-
-std::string kind_skills(OperatorKind k) {
-  switch (k) {
-    case OperatorKind::planar: return "push|pull";
-    case OperatorKind::pivot: return "pivot";
-    case OperatorKind::grasp_carry: return "pick";
-    case OperatorKind::tool_grasp: return "pick";
-    case OperatorKind::tool_place: return "place";
-    case OperatorKind::tool_pull: return "pull";
-    case OperatorKind::tool_release: return "place";
-  }
-  return "";
 }
 
 std::string join(const std::vector<std::string>& v) {
@@ -260,13 +229,29 @@ DomainGeometry parse_geometry(const nlohmann::json& j, const std::string& source
     OperatorSpec op;
     op.action = name;
     if (!o.contains("kind") || !o["kind"].is_string()) fail(source, f + ".kind", "missing or not a string");
-    op.kind = parse_kind(o["kind"].get<std::string>(), source, f + ".kind");
+    op.kind = o["kind"].get<std::string>();
+    try {
+      op.model = &operator_model(op.kind);
+    } catch (const std::invalid_argument& e) {
+      fail(source, f + ".kind", e.what());
+    }
     if (!o.contains("skill") || !o["skill"].is_string()) fail(source, f + ".skill", "missing or not a string");
     op.skill = o["skill"].get<std::string>();
-    const std::string allowed = kind_skills(op.kind);
-    if (("|" + allowed + "|").find("|" + op.skill + "|") == std::string::npos)
-      fail(source, f + ".skill", "'" + op.skill + "' cannot run this kind; allowed: " + allowed);
-    const auto& names = kind_vars(op.kind);
+    const skills::SkillRecord* record = nullptr;
+    try {
+      record = &skills::skill_record(op.skill);
+    } catch (const std::invalid_argument& e) {
+      fail(source, f + ".skill", e.what());
+    }
+    if (record->world_dims != op.model->skill_world_dims()) {
+      std::vector<std::string> fit;
+      for (const auto& n : skills::skill_names())
+        if (skills::skill_record(n).world_dims == op.model->skill_world_dims()) fit.push_back(n);
+      fail(source, f + ".skill", "'" + op.skill + "' cannot run kind " + op.kind + " (it maps " + std::to_string(record->world_dims) +
+                                     " long-horizon degrees of freedom, the kind " + std::to_string(op.model->skill_world_dims()) +
+                                     "); allowed: " + join(fit));
+    }
+    const auto& names = op.model->variables();
     if (o.contains("vars")) {
       if (!o["vars"].is_object()) fail(source, f + ".vars", "expected an object");
       for (const auto& [vn, vv] : o["vars"].items()) {
@@ -277,8 +262,7 @@ DomainGeometry parse_geometry(const nlohmann::json& j, const std::string& source
     }
     for (const auto& vn : names)
       if (!op.vars.count(vn)) op.vars[vn] = VarSpec{VarSpec::Kind::rule, 0, 0, {}, "keep"};
-    if (op.kind == OperatorKind::pivot && op.vars["beta_goal"].kind == VarSpec::Kind::rule)
-      fail(source, f + ".vars.beta_goal", "pivot needs a range or values for beta_goal");
+    if (const auto problem = op.model->check(op)) fail(source, f + problem->field, problem->message);
     for (const auto& [vn, vs] : op.vars) {
       if (vs.kind == VarSpec::Kind::rule && vs.rule == "flush_wall" && (vn != "y" || !s.has_wall))
         fail(source, f + ".vars." + vn, "rule flush_wall applies to y and needs scene.wall_y");
@@ -286,22 +270,18 @@ DomainGeometry parse_geometry(const nlohmann::json& j, const std::string& source
         fail(source, f + ".vars." + vn, "rule edge applies to x and needs scene.edge_x");
     }
     if (o.contains("constraints")) {
-      static const std::set<std::string> known{"on_table", "clear_wall", "flush_wall", "overhang", "reach", "tool_on_table"};
       if (!o["constraints"].is_array()) fail(source, f + ".constraints", "expected an array of names");
+      const auto& known = switch_constraint_names();
       for (const auto& c : o["constraints"]) {
-        if (!c.is_string() || !known.count(c.get<std::string>()))
-          fail(source, f + ".constraints", "unknown constraint " + dump(c) +
-                                               "; allowed: on_table, clear_wall, flush_wall, overhang, reach, tool_on_table");
+        if (!c.is_string() || std::find(known.begin(), known.end(), c.get<std::string>()) == known.end())
+          fail(source, f + ".constraints", "unknown constraint " + dump(c) + "; allowed: " + join(known));
         const std::string cn = c.get<std::string>();
         if ((cn == "clear_wall" || cn == "flush_wall") && !s.has_wall) fail(source, f + ".constraints", cn + " needs scene.wall_y");
         if (cn == "overhang" && !s.has_edge) fail(source, f + ".constraints", "overhang needs scene.edge_x");
         op.constraints.push_back(cn);
       }
     }
-    if ((op.kind == OperatorKind::tool_grasp || op.kind == OperatorKind::tool_place || op.kind == OperatorKind::tool_pull ||
-         op.kind == OperatorKind::tool_release) &&
-        !g.has_tool)
-      fail(source, f + ".kind", "tool operators need has_tool = true");
+    if (op.model->needs_tool() && !g.has_tool) fail(source, f + ".kind", "tool operators need has_tool = true");
     if (o.contains("ee_after")) {
       op.ee_after = o["ee_after"].get<std::string>();
       if (op.ee_after != "behind" && op.ee_after != "on_top") fail(source, f + ".ee_after", "allowed: behind, on_top");

@@ -44,25 +44,18 @@ struct VarSpec {
   std::string rule;
 };
 
-/// How an operator moves the configuration; each kind is a small kinematic model in long_horizon.cpp.
-enum class OperatorKind {
-  planar,       ///< push / pull the object in SE(2) on the table (x, y, yaw)
-  pivot,        ///< rotate the object about its floor edge against the wall (roll or pitch)
-  grasp_carry,  ///< pick the object (approach a grasp pose) and carry it to a pose (x, y, z, yaw)
-  tool_grasp,   ///< pick the hook at a distance s along its handle
-  tool_place,   ///< place the hook behind the block, pulling direction at an angle to the radial one
-  tool_pull,    ///< pull the hook (and the block in front of it) towards the robot by a distance
-  tool_release  ///< put the hook down and lift the gripper
-};
+class OperatorModel;
 
 struct OperatorSpec {
   /// The PDDL action name this spec is for.
   std::string action;
-  OperatorKind kind = OperatorKind::planar;
-  /// Skill model it runs (push, pivot, pull, pick, place).
+  /// How it moves the configuration: a kind name of planner/core/operators/ (planar, pivot,
+  /// grasp_carry, tool_grasp, tool_place, tool_pull, tool_release) and its model.
+  std::string kind;
+  const OperatorModel* model = nullptr;
+  /// Registered skill it runs (common/skills/registry.hpp).
   std::string skill;
-  /// Decision variables / rules by name: planar {x, y, yaw}; pivot {beta_goal}; grasp_carry
-  /// {x, y, z, yaw}; tool_grasp {s}; tool_place {angle}; tool_pull {distance}.
+  /// Decision variables / rules by name: the kind's variables (OperatorModel::variables()).
   std::map<std::string, VarSpec> vars;
   /// Inequality switch constraints (penalised, and a solution must satisfy them):
   /// on_table, clear_wall, flush_wall, overhang, reach, tool_on_table.

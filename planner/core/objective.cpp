@@ -6,77 +6,16 @@
 #include <random>
 #include <stdexcept>
 
-#include "common/skills/frames.hpp"
-#include "common/skills/pivot.hpp"
+#include "common/skills/registry.hpp"
 #include "common/skills/skill.hpp"
+#include "planner/core/operators/kinematics.hpp"
 
 namespace lsp::planner {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kHalfPi = 0.5 * kPi;
-
 double wrap(double a) { return skills::wrap_angle(a); }
 
-// Half extents of a box of full size `size` along the world axes for orientation (roll, pitch, yaw).
-Eigen::Vector3d half_extents(const Eigen::Vector3d& size, double roll, double pitch, double yaw) {
-  if (roll == 0.0 && pitch == 0.0) {  // flat on the table: one sin/cos instead of a rotation matrix
-    const double c = std::abs(std::cos(yaw)), s = std::abs(std::sin(yaw));
-    return {0.5 * (c * size(0) + s * size(1)), 0.5 * (s * size(0) + c * size(1)), 0.5 * size(2)};
-  }
-  const Eigen::Matrix3d R = skills::rotation_rpy(roll, pitch, yaw);
-  return 0.5 * (R.cwiseAbs() * size);
-}
-
-// Pose in frame (skills::se3_in_frame); when neither has roll or pitch the relative pose is planar, so
-// the SE(2) map of frames.hpp plus the height difference gives the same result with 2 sin/cos and no atan2.
-skills::Pose6 pose_in_frame(const skills::Pose6& pose, const skills::Pose6& frame) {
-  if (pose(3) == 0.0 && pose(4) == 0.0 && frame(3) == 0.0 && frame(4) == 0.0) {
-    const Eigen::Vector3d r = skills::se2_in_frame(Eigen::Vector3d(pose(0), pose(1), pose(5)), Eigen::Vector3d(frame(0), frame(1), frame(5)));
-    skills::Pose6 out;
-    out << r(0), r(1), pose(2) - frame(2), 0.0, 0.0, r(2);
-    return out;
-  }
-  return skills::se3_in_frame(pose, frame);
-}
-
-double hinge(double v) { return v > 0.0 ? v : 0.0; }
-
-double reach_violation(const Scene& s, double x, double y) {
-  const double dx = x - s.base_x, dy = y - s.base_y;
-  return hinge(std::sqrt(dx * dx + dy * dy) - s.reach);
-}
-
-double table_violation(const Scene& s, double x, double y) {
-  return hinge(s.table_x_lo - x) + hinge(x - s.table_x_hi) + hinge(s.table_y_lo - y) + hinge(y - s.table_y_hi);
-}
-
-// Slot names per kind, in slot order.
-std::vector<std::string> slot_names(OperatorKind k) {
-  switch (k) {
-    case OperatorKind::planar: return {"x", "y", "yaw"};
-    case OperatorKind::pivot: return {"beta_goal"};
-    case OperatorKind::grasp_carry: return {"x", "y", "z", "yaw"};
-    case OperatorKind::tool_grasp: return {"s"};
-    case OperatorKind::tool_place: return {"angle"};
-    case OperatorKind::tool_pull: return {"distance"};
-    case OperatorKind::tool_release: return {};
-  }
-  return {};
-}
-
-skills::Pose6 pose6(const double* p) {
-  skills::Pose6 out;
-  for (int i = 0; i < 6; ++i) out(i) = p[i];
-  return out;
-}
-
-void set_pose(double* dst, const skills::Pose6& p) {
-  for (int i = 0; i < 6; ++i) dst[i] = p(i);
-}
-
-// Number of segments (skill evaluations) of an operator kind: a pick has an approach and a carry.
-int segment_count(OperatorKind k) { return k == OperatorKind::grasp_carry ? 2 : 1; }
+using kinematics::hinge;
 
 }  // namespace
 
@@ -111,16 +50,14 @@ SkeletonObjective::SkeletonObjective(const DomainGeometry& geometry, const Skill
                                 std::to_string(config_.violation_weight));
 
   for (std::size_t k = 0; k < actions_.size(); ++k) {
-    Step st;
+    StepBinding st;
     st.spec = &geometry.op(actions_[k]);
-    st.kind = st.spec->kind;
-    st.push = st.spec->skill == "push";
+    st.model = st.spec->model;
+    st.skill = &skills::skill_record(st.spec->skill);
     st.ee_behind = st.spec->ee_after == "behind";
     st.side_grasp = st.spec->grasp == "side";
-    for (const auto& c : st.spec->constraints)
-      st.flags |= c == "on_table" ? kOnTable : c == "clear_wall" ? kClearWall : c == "flush_wall" ? kFlushWallC
-                : c == "overhang" ? kOverhang : c == "reach" ? kReach : kToolOnTable;
-    const std::vector<std::string> slots = slot_names(st.kind);
+    for (const auto& c : st.spec->constraints) st.flags |= switch_flag(c);
+    const std::vector<std::string>& slots = st.model->variables();
     for (std::size_t slot = 0; slot < slots.size(); ++slot) {
       const auto vit = st.spec->vars.find(slots[slot]);
       if (vit == st.spec->vars.end()) continue;
@@ -134,10 +71,10 @@ SkeletonObjective::SkeletonObjective(const DomainGeometry& geometry, const Skill
         v.hi = vs.hi;
         v.values = vs.values;
         st.column[slot] = static_cast<int>(vars_.size());
-        st.rule[slot] = kFree;
+        st.rule[slot] = SlotRule::free;
         vars_.push_back(std::move(v));
       } else {
-        st.rule[slot] = vs.rule == "flush_wall" ? kFlushWall : vs.rule == "edge" ? kEdge : kKeep;
+        st.rule[slot] = vs.rule == "flush_wall" ? SlotRule::flush_wall : vs.rule == "edge" ? SlotRule::edge : SlotRule::keep;
       }
     }
     const auto it = library.find(st.spec->skill);
@@ -145,20 +82,21 @@ SkeletonObjective::SkeletonObjective(const DomainGeometry& geometry, const Skill
       throw std::invalid_argument("operator " + actions_[k] + " runs skill '" + st.spec->skill + "', which is not in the skill library");
     const store::NamedTT* value = &it->second.tensor("value");
     const int sd = value->grid.dims();
-    const int expect = st.spec->skill == "push" ? 6 : st.spec->skill == "pivot" ? 2 : st.spec->skill == "pull" ? 3 : 6;
+    const int expect = st.skill->state_dims;
     if (sd != expect)
       throw std::invalid_argument("skill " + st.spec->skill + ": value grid has " + std::to_string(sd) + " dimensions; expected " +
                                   std::to_string(expect));
-    for (int s = 0; s < segment_count(st.kind); ++s) {
+    for (int s = 0; s < st.model->segments(); ++s) {
       st.segments.push_back(static_cast<int>(segments_.size()));
       segments_.push_back({st.spec->skill, value, sd});
-      Eigen::VectorXd lo(sd), hi(sd);
+      SegmentBox box;
+      box.lo.resize(sd);
+      box.hi.resize(sd);
       for (int a = 0; a < sd; ++a) {
-        lo(a) = value->grid.axis(a).lo();
-        hi(a) = value->grid.axis(a).hi();
+        box.lo(a) = value->grid.axis(a).lo();
+        box.hi(a) = value->grid.axis(a).hi();
       }
-      seg_lo_.push_back(lo);
-      seg_hi_.push_back(hi);
+      boxes_.push_back(std::move(box));
       seg_continuous_.emplace_back();
       for (int a = 0; a < sd; ++a)
         if (!value->grid.axis(a).is_categorical()) seg_continuous_.back().push_back(a);
@@ -178,193 +116,14 @@ double SkeletonObjective::final_error(const double* x) const {
 
 double SkeletonObjective::box_violation(int seg, const tt::PointBatch& s, Eigen::Index p) const {
   double v = 0.0;
-  for (int a : seg_continuous_[seg]) v += hinge(seg_lo_[seg](a) - s(p, a)) + hinge(s(p, a) - seg_hi_[seg](a));
+  for (int a : seg_continuous_[seg]) v += hinge(boxes_[seg].lo(a) - s(p, a)) + hinge(s(p, a) - boxes_[seg].hi(a));
   return v;
 }
 
 void SkeletonObjective::apply_step(int k, const double* z, double* x, std::vector<tt::PointBatch>& states, Eigen::Index p,
                                    double* violation) const {
-  const Step& st = steps_[k];
-  const Scene& sc = geo_->scene;
-  auto var = [&](int slot, double keep) {
-    const int c = st.column[slot];
-    return c >= 0 ? z[c] : keep;
-  };
-  auto has = [&](Flag f) { return (st.flags & f) != 0; };
-  double viol = 0.0;
-  const Eigen::Vector3d& size = sc.object_size;
-
-  switch (st.kind) {
-    case OperatorKind::planar: {
-      const Eigen::Vector3d start(x[kOx], x[kOy], x[kOyaw]);
-      const double yaw = wrap(var(2, x[kOyaw]));
-      const Eigen::Vector3d ext = half_extents(size, x[kOroll], x[kOpitch], yaw);
-      double gx = var(0, x[kOx]);
-      double gy = var(1, x[kOy]);
-      if (st.rule[0] == kEdge) gx = sc.edge_x - ext(0) + sc.edge_overhang;
-      if (st.rule[1] == kFlushWall) gy = sc.wall_y - ext(1);
-      const Eigen::Vector3d goal(gx, gy, yaw);
-      if (has(kOnTable)) viol += table_violation(sc, gx, gy);
-      if (has(kClearWall)) viol += hinge(gy + ext(1) + sc.wall_clearance - sc.wall_y);
-      tt::PointBatch& S = states[st.segments[0]];
-      const Eigen::Vector3d rel = skills::se2_in_frame(start, goal);
-      S(p, 0) = rel(0), S(p, 1) = rel(1), S(p, 2) = rel(2);
-      if (st.push) {
-        // Pusher contact from the end effector, in the start slider frame: the face it is behind,
-        // its gap and position along that face, clamped into the trained box (getting there is a
-        // free-space move that no skill value covers).
-        const Eigen::Vector3d r = skills::se2_in_frame(Eigen::Vector3d(x[kEx], x[kEy], 0.0), start);
-        int face = 0;
-        double best = -1e300;
-        for (int f = 0; f < 4; ++f) {
-          const double a = f * kHalfPi;
-          const double behind = -(r(0) * std::cos(a) + r(1) * std::sin(a));
-          if (behind > best) best = behind, face = f;
-        }
-        const double a = face * kHalfPi;
-        const double px = r(0) * std::cos(a) + r(1) * std::sin(a);
-        const double py = -r(0) * std::sin(a) + r(1) * std::cos(a);
-        const double h = (face % 2 == 0) ? 0.5 * size(0) : 0.5 * size(1);
-        const int sg = st.segments[0];
-        S(p, 3) = std::clamp(-px - h - sc.pusher_radius, seg_lo_[sg](3), seg_hi_[sg](3));
-        S(p, 4) = std::clamp(py, seg_lo_[sg](4), seg_hi_[sg](4));
-        S(p, 5) = face;
-      }
-      x[kOx] = gx, x[kOy] = gy, x[kOyaw] = yaw;
-      x[kOz] = sc.table_z + ext(2);
-      if (st.ee_behind) {
-        // The pusher ends on the face whose push direction best matches the displacement.
-        const double dx = gx - start(0), dy = gy - start(1);
-        int face = 0;
-        double best = -1e300;
-        for (int f = 0; f < 4; ++f) {
-          const double a = yaw + f * kHalfPi;
-          const double along = dx * std::cos(a) + dy * std::sin(a);
-          if (along > best) best = along, face = f;
-        }
-        const double a = yaw + face * kHalfPi;
-        const double h = ((face % 2 == 0) ? 0.5 * size(0) : 0.5 * size(1)) + sc.pusher_radius;
-        x[kEx] = gx - h * std::cos(a), x[kEy] = gy - h * std::sin(a), x[kEz] = x[kOz];
-      } else {
-        x[kEx] = gx, x[kEy] = gy, x[kEz] = x[kOz] + ext(2);
-      }
-      x[kEroll] = 0.0, x[kEpitch] = 0.0, x[kEyaw] = yaw;
-      break;
-    }
-    case OperatorKind::pivot: {
-      const Eigen::Vector3d ext = half_extents(size, x[kOroll], x[kOpitch], x[kOyaw]);
-      // Quarter turn of the yaw the box was pushed to: which face is against the wall.
-      const double q = x[kOyaw] / kHalfPi;
-      const double qr = std::round(q);
-      int quad = static_cast<int>(qr) % 4;
-      if (quad < 0) quad += 4;
-      if (has(kFlushWallC)) viol += std::abs(x[kOy] - (sc.wall_y - ext(1))) + std::abs(q - qr) * kHalfPi;
-      const double beta = var(0, kHalfPi);
-      // World rotation Rx(beta) (top tips away from the wall) left-multiplying Rz(yaw) of a flat box,
-      // written back in roll-pitch-yaw for the four flush yaws: Rx(b) Rz(k pi/2) = Rz(k pi/2) R(axis_k, b).
-      switch (quad) {
-        case 0: x[kOroll] += beta; break;
-        case 1: x[kOpitch] -= beta; break;
-        case 2: x[kOroll] -= beta; break;
-        default: x[kOpitch] += beta; break;
-      }
-      const Eigen::Vector2d c = skills::pivot_box_centre(beta, ext(1), ext(2));
-      x[kOy] = sc.wall_y - c(0);
-      x[kOz] = sc.table_z + c(1);
-      tt::PointBatch& S = states[st.segments[0]];
-      S(p, 0) = 0.0;  // a box on its face: beta = 0
-      S(p, 1) = beta;
-      const Eigen::Vector3d next = half_extents(size, x[kOroll], x[kOpitch], x[kOyaw]);
-      x[kEx] = x[kOx], x[kEy] = x[kOy], x[kEz] = x[kOz] + next(2);
-      x[kEroll] = 0.0, x[kEpitch] = 0.0, x[kEyaw] = x[kOyaw];
-      break;
-    }
-    case OperatorKind::grasp_carry: {
-      const Eigen::Vector3d ext = half_extents(size, x[kOroll], x[kOpitch], x[kOyaw]);
-      if (has(kOverhang)) viol += hinge(sc.edge_x + sc.min_overhang - (x[kOx] + ext(0)));
-      if (has(kReach)) viol += reach_violation(sc, x[kOx], x[kOy]);
-      skills::Pose6 G;
-      if (st.side_grasp) {
-        G << x[kOx] + ext(0), x[kOy], x[kOz], 0.0, sc.side_pitch, 0.0;
-      } else {
-        G << x[kOx], x[kOy], x[kOz] + ext(2), 0.0, 0.0, x[kOyaw];
-      }
-      const skills::Pose6 ee0 = pose6(x + kEx);
-      const skills::Pose6 approach = pose_in_frame(ee0, G);
-      // Carry: the grasp moves rigidly with the object, which translates and turns about the vertical.
-      const double gx = var(0, x[kOx]), gy = var(1, x[kOy]), gz = var(2, x[kOz]);
-      const double yaw = wrap(var(3, x[kOyaw]));
-      const double dyaw = angle_diff(yaw, x[kOyaw]);
-      const double c = std::cos(dyaw), s = std::sin(dyaw);
-      const double ox = G(0) - x[kOx], oy = G(1) - x[kOy], oz = G(2) - x[kOz];
-      skills::Pose6 GT;
-      GT << gx + c * ox - s * oy, gy + s * ox + c * oy, gz + oz, G(3), G(4), wrap(G(5) + dyaw);
-      const skills::Pose6 carry = pose_in_frame(G, GT);
-      if (has(kReach)) viol += reach_violation(sc, GT(0), GT(1));
-      for (int i = 0; i < 6; ++i) {
-        states[st.segments[0]](p, i) = approach(i);
-        states[st.segments[1]](p, i) = carry(i);
-      }
-      x[kOx] = gx, x[kOy] = gy, x[kOz] = gz, x[kOyaw] = yaw;
-      set_pose(x + kEx, GT);
-      break;
-    }
-    case OperatorKind::tool_grasp: {
-      const double sgrip = var(0, 0.5 * sc.hook_handle);
-      skills::Pose6 G;
-      G << x[kTx] + sgrip * std::cos(x[kTyaw]), x[kTy] + sgrip * std::sin(x[kTyaw]), sc.table_z + sc.hook_height, 0.0, 0.0, x[kTyaw];
-      if (has(kReach)) viol += reach_violation(sc, G(0), G(1));
-      const skills::Pose6 approach = pose_in_frame(pose6(x + kEx), G);
-      for (int i = 0; i < 6; ++i) states[st.segments[0]](p, i) = approach(i);
-      set_pose(x + kEx, G);
-      break;
-    }
-    case OperatorKind::tool_place: {
-      // The grasp offset along the handle is rigid while the hook is held: recover it.
-      const double sgrip = (x[kEx] - x[kTx]) * std::cos(x[kTyaw]) + (x[kEy] - x[kTy]) * std::sin(x[kTyaw]);
-      const double phi = var(0, 0.0);
-      const double radial = std::atan2(sc.base_y - x[kOy], sc.base_x - x[kOx]);
-      const double tyaw = wrap(radial + phi);
-      const double ux = std::cos(tyaw), uy = std::sin(tyaw);
-      const Eigen::Vector3d ext = half_extents(size, x[kOroll], x[kOpitch], x[kOyaw]);
-      // The handle runs from the bar's corner towards the robot (tool +x = pulling direction); the
-      // block sits in the inner corner of the L, against the bar: tool-frame (d, bar / 2).
-      const double d = std::abs(ux) * ext(0) + std::abs(uy) * ext(1) + 0.5 * sc.hook_thickness;
-      const double bx = d, by = 0.5 * sc.hook_bar;
-      const double tx = x[kOx] - (ux * bx - uy * by), ty = x[kOy] - (uy * bx + ux * by);
-      skills::Pose6 ET;
-      ET << tx + sgrip * ux, ty + sgrip * uy, sc.table_z + sc.hook_height, 0.0, 0.0, tyaw;
-      if (has(kReach)) viol += reach_violation(sc, ET(0), ET(1));
-      if (has(kToolOnTable)) viol += table_violation(sc, tx, ty);
-      const skills::Pose6 place = pose_in_frame(pose6(x + kEx), ET);
-      for (int i = 0; i < 6; ++i) states[st.segments[0]](p, i) = place(i);
-      x[kTx] = tx, x[kTy] = ty, x[kTyaw] = tyaw;
-      set_pose(x + kEx, ET);
-      break;
-    }
-    case OperatorKind::tool_pull: {
-      const double dist = var(0, 0.0);
-      const double ux = std::cos(x[kTyaw]), uy = std::sin(x[kTyaw]);
-      const Eigen::Vector3d start(x[kTx], x[kTy], x[kTyaw]);
-      const Eigen::Vector3d goal(x[kTx] + dist * ux, x[kTy] + dist * uy, x[kTyaw]);
-      const Eigen::Vector3d rel = skills::se2_in_frame(start, goal);
-      for (int i = 0; i < 3; ++i) states[st.segments[0]](p, i) = rel(i);
-      x[kTx] = goal(0), x[kTy] = goal(1);
-      x[kOx] += dist * ux, x[kOy] += dist * uy;
-      x[kEx] += dist * ux, x[kEy] += dist * uy;
-      if (has(kOnTable)) viol += table_violation(sc, x[kOx], x[kOy]);
-      break;
-    }
-    case OperatorKind::tool_release: {
-      skills::Pose6 ET = pose6(x + kEx);
-      ET(2) += sc.release_lift;
-      const skills::Pose6 place = pose_in_frame(pose6(x + kEx), ET);
-      for (int i = 0; i < 6; ++i) states[st.segments[0]](p, i) = place(i);
-      set_pose(x + kEx, ET);
-      break;
-    }
-  }
-  *violation += viol;
+  const StepBinding& st = steps_[k];
+  st.model->apply(st, geo_->scene, boxes_, z, x, SegmentRows{states, p}, violation);
 }
 
 void SkeletonObjective::prepare(ObjectiveWorkspace& ws, int rows) const {

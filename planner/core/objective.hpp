@@ -16,6 +16,7 @@
 #include "planner/core/batch_objective.hpp"
 #include "planner/core/folded_tt.hpp"
 #include "planner/core/geometry.hpp"
+#include "planner/core/operators/operator_model.hpp"
 
 namespace lsp::planner {
 
@@ -126,22 +127,8 @@ class SkeletonObjective final : public BatchObjective {
     const store::NamedTT* value = nullptr;
     int dims = 0;
   };
-  // Variable slots of a step (kind-specific meaning, see kind_vars in geometry.cpp): planar x, y, yaw;
-  // pivot beta_goal; grasp_carry x, y, z, yaw; tool_grasp s; tool_place angle; tool_pull distance.
-  enum Rule : int { kFree = 0, kKeep, kFlushWall, kEdge };
-  enum Flag : unsigned { kOnTable = 1, kClearWall = 2, kFlushWallC = 4, kOverhang = 8, kReach = 16, kToolOnTable = 32 };
-  struct Step {
-    const OperatorSpec* spec = nullptr;
-    OperatorKind kind = OperatorKind::planar;
-    bool push = false, ee_behind = false, side_grasp = false;
-    /// Column in z of each slot, -1 for rules; the rule of each slot.
-    int column[4] = {-1, -1, -1, -1};
-    Rule rule[4] = {kKeep, kKeep, kKeep, kKeep};
-    unsigned flags = 0;
-    std::vector<int> segments;
-  };
-  // Moves row x (dims()) through step k with decision row z; writes the step's skill states into
-  // states[seg] (row p) and adds the constraint violation to *violation.
+  // Moves row x (dims()) through step k with decision row z (the step's operator model); writes the
+  // step's skill states into states[seg] (row p) and adds the constraint violation to *violation.
   void apply_step(int k, const double* z, double* x, std::vector<tt::PointBatch>& states, Eigen::Index p, double* violation) const;
   double final_error(const double* x) const;
   double box_violation(int seg, const tt::PointBatch& s, Eigen::Index p) const;
@@ -154,10 +141,10 @@ class SkeletonObjective final : public BatchObjective {
   Target target_;
   ObjectiveConfig config_;
   std::vector<Variable> vars_;
-  std::vector<Step> steps_;
+  std::vector<StepBinding> steps_;
   std::vector<Segment> segments_;
-  // Per segment: the push contact columns (gap, p_y) are clamped into the box, not penalised.
-  std::vector<Eigen::VectorXd> seg_lo_, seg_hi_;
+  // Per segment: the trained box (contact columns set from the end effector are clamped into it).
+  std::vector<SegmentBox> boxes_;
   // Per segment: the continuous axes (the ones the box violation checks).
   std::vector<std::vector<int>> seg_continuous_;
 };

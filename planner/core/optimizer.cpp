@@ -336,44 +336,101 @@ OptimizerResult Ttgo::optimize(BatchObjective& f, std::uint64_t seed) const {
   return res;
 }
 
+namespace {
+
+// A run of an optimiser that cannot pause: the first run() optimises to the end.
+class CompletedRun final : public OptimizerRun {
+ public:
+  CompletedRun(const Optimizer& o, BatchObjective& f, std::uint64_t seed) : o_(o), f_(f), seed_(seed) {}
+  const OptimizerResult& run(const Enough&) override {
+    if (!finished_) res_ = o_.optimize(f_, seed_), finished_ = true;
+    return res_;
+  }
+  bool finished() const override { return finished_; }
+  const OptimizerResult& result() const override { return res_; }
+
+ private:
+  const Optimizer& o_;
+  BatchObjective& f_;
+  std::uint64_t seed_;
+  OptimizerResult res_;
+  bool finished_ = false;
+};
+
+// The registry: one entry per optimiser, its name and the factory that reads its config fields.
+struct Entry {
+  std::string name;
+  std::function<std::unique_ptr<Optimizer>(const nlohmann::json& o, const std::string& name)> make;
+};
+
+const std::vector<Entry>& registry() {
+  static const std::vector<Entry> entries = {
+      {"cem-md",
+       [](const nlohmann::json& o, const std::string& name) -> std::unique_ptr<Optimizer> {
+         CemConfig c;
+         field(o, name, "population", c.population, 2, 1e7);
+         field(o, name, "elite_fraction", c.elite_fraction, 0, 1, true);
+         field(o, name, "max_iterations", c.max_iterations, 1, 1e6);
+         field(o, name, "tolerance", c.tolerance, 0, 1e300);
+         field(o, name, "patience", c.patience, 1, 1e6);
+         field(o, name, "min_std_fraction", c.min_std_fraction, 0, 0.999);
+         field(o, name, "converge_population", c.converge_population, 0, c.population);
+         if (o.contains("converge_keep_elites")) {
+           if (!o["converge_keep_elites"].is_boolean())
+             throw std::invalid_argument(name + ".converge_keep_elites: expected true or false, got " + o["converge_keep_elites"].dump());
+           c.converge_keep_elites = o["converge_keep_elites"].get<bool>();
+         }
+         return std::make_unique<CemMd>(c);
+       }},
+      {"shooting",
+       [](const nlohmann::json& o, const std::string& name) -> std::unique_ptr<Optimizer> {
+         ShootingConfig c;
+         field(o, name, "samples", c.samples, 1, 1e9);
+         field(o, name, "batch", c.batch, 1, 1e7);
+         return std::make_unique<RandomShooting>(c);
+       }},
+      {"ttgo", [](const nlohmann::json& o, const std::string& name) -> std::unique_ptr<Optimizer> {
+         TtgoConfig c;
+         field(o, name, "nodes", c.nodes, 2, 1e4);
+         field(o, name, "rmax", c.rmax, 1, 1e4);
+         field(o, name, "eps", c.eps, 0, 1, true);
+         field(o, name, "max_sweeps", c.max_sweeps, 1, 1e4);
+         field(o, name, "top_k", c.top_k, 1, 1e6);
+         field(o, name, "samples", c.samples, 0, 1e7);
+         field(o, name, "alpha", c.alpha, 0, 0.999999);
+         field(o, name, "refine_iterations", c.refine_iterations, 0, 1e6);
+         field(o, name, "refine_population", c.refine_population, 2, 1e7);
+         return std::make_unique<Ttgo>(c);
+       }}};
+  return entries;
+}
+
+}  // namespace
+
+std::unique_ptr<OptimizerRun> Optimizer::start(BatchObjective& f, std::uint64_t seed) const {
+  return std::make_unique<CompletedRun>(*this, f, seed);
+}
+
+std::unique_ptr<OptimizerRun> CemMd::start(BatchObjective& f, std::uint64_t seed) const {
+  return std::make_unique<CemRun>(f, config_, std::mt19937_64(seed));
+}
+
+const std::vector<std::string>& optimizer_names() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n;
+    for (const Entry& e : registry()) n.push_back(e.name);
+    return n;
+  }();
+  return names;
+}
+
 std::unique_ptr<Optimizer> make_optimizer(const std::string& name, const nlohmann::json& o) {
   if (!o.is_object()) throw std::invalid_argument(name + ": options must be a JSON object");
-  if (name == "cem-md") {
-    CemConfig c;
-    field(o, name, "population", c.population, 2, 1e7);
-    field(o, name, "elite_fraction", c.elite_fraction, 0, 1, true);
-    field(o, name, "max_iterations", c.max_iterations, 1, 1e6);
-    field(o, name, "tolerance", c.tolerance, 0, 1e300);
-    field(o, name, "patience", c.patience, 1, 1e6);
-    field(o, name, "min_std_fraction", c.min_std_fraction, 0, 0.999);
-    field(o, name, "converge_population", c.converge_population, 0, c.population);
-    if (o.contains("converge_keep_elites")) {
-      if (!o["converge_keep_elites"].is_boolean())
-        throw std::invalid_argument(name + ".converge_keep_elites: expected true or false, got " + o["converge_keep_elites"].dump());
-      c.converge_keep_elites = o["converge_keep_elites"].get<bool>();
-    }
-    return std::make_unique<CemMd>(c);
-  }
-  if (name == "shooting") {
-    ShootingConfig c;
-    field(o, name, "samples", c.samples, 1, 1e9);
-    field(o, name, "batch", c.batch, 1, 1e7);
-    return std::make_unique<RandomShooting>(c);
-  }
-  if (name == "ttgo") {
-    TtgoConfig c;
-    field(o, name, "nodes", c.nodes, 2, 1e4);
-    field(o, name, "rmax", c.rmax, 1, 1e4);
-    field(o, name, "eps", c.eps, 0, 1, true);
-    field(o, name, "max_sweeps", c.max_sweeps, 1, 1e4);
-    field(o, name, "top_k", c.top_k, 1, 1e6);
-    field(o, name, "samples", c.samples, 0, 1e7);
-    field(o, name, "alpha", c.alpha, 0, 0.999999);
-    field(o, name, "refine_iterations", c.refine_iterations, 0, 1e6);
-    field(o, name, "refine_population", c.refine_population, 2, 1e7);
-    return std::make_unique<Ttgo>(c);
-  }
-  throw std::invalid_argument("optimizer: unknown '" + name + "'; allowed: cem-md, shooting, ttgo");
+  for (const Entry& e : registry())
+    if (e.name == name) return e.make(o, name);
+  std::string allowed;
+  for (const auto& n : optimizer_names()) allowed += (allowed.empty() ? "" : ", ") + n;
+  throw std::invalid_argument("optimizer: unknown '" + name + "'; allowed: " + allowed);
 }
 
 }  // namespace lsp::planner

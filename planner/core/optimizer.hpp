@@ -31,12 +31,29 @@ struct OptimizerResult {
   double inference_seconds = 0.0;
 };
 
+/// A started optimisation: run() iterates until it finishes or, for an optimiser that can pause,
+/// until `enough` accepts a new best sample; calling run() again resumes it. Resumed to the end, a run
+/// gives exactly Optimizer::optimize's result.
+class OptimizerRun {
+ public:
+  /// Called with the best decision vector whenever it improves; true pauses the run.
+  using Enough = std::function<bool(const Eigen::VectorXd& z)>;
+  virtual ~OptimizerRun() = default;
+  /// Runs until paused or finished; returns the result so far (seconds accumulate over calls).
+  virtual const OptimizerResult& run(const Enough& enough = {}) = 0;
+  virtual bool finished() const = 0;
+  virtual const OptimizerResult& result() const = 0;
+};
+
 class Optimizer {
  public:
   virtual ~Optimizer() = default;
   virtual std::string name() const = 0;
   /// Maximises f. Deterministic for a given seed (and, for TTGO, independent of the thread count).
   virtual OptimizerResult optimize(BatchObjective& f, std::uint64_t seed) const = 0;
+  /// Starts an optimisation of f (which must outlive the run). By default the run cannot pause: its
+  /// first run() is optimize(); CEM-MD pauses and resumes.
+  virtual std::unique_ptr<OptimizerRun> start(BatchObjective& f, std::uint64_t seed) const;
 };
 
 struct CemConfig {
@@ -74,6 +91,8 @@ class CemMd final : public Optimizer {
   explicit CemMd(CemConfig config = {});
   std::string name() const override { return "cem-md"; }
   OptimizerResult optimize(BatchObjective& f, std::uint64_t seed) const override;
+  /// A CemRun (pausable).
+  std::unique_ptr<OptimizerRun> start(BatchObjective& f, std::uint64_t seed) const override;
   const CemConfig& config() const { return config_; }
 
  private:
@@ -87,18 +106,15 @@ class CemMd final : public Optimizer {
 /// CemMd::optimize's result (same samples, same random stream); with one, the generations after the
 /// first pause use it. The planner uses the pause to report a skeleton as solved as soon as a good
 /// enough subgoal is found, and resumes it later.
-class CemRun {
+class CemRun final : public OptimizerRun {
  public:
-  /// Called with the best decision vector whenever it improves; true pauses the run.
-  using Enough = std::function<bool(const Eigen::VectorXd& z)>;
   /// f must outlive the run. mu0 / sigma0 (both or neither): start from this Gaussian instead of
   /// the uniform generation 0 (categorical variables still start uniform).
   CemRun(BatchObjective& f, const CemConfig& config, std::mt19937_64 rng, const Eigen::VectorXd* mu0 = nullptr,
          const Eigen::VectorXd* sigma0 = nullptr);
-  /// Runs until paused or finished; returns the result so far (seconds accumulate over calls).
-  const OptimizerResult& run(const Enough& enough = {});
-  bool finished() const { return finished_; }
-  const OptimizerResult& result() const { return res_; }
+  const OptimizerResult& run(const Enough& enough = {}) override;
+  bool finished() const override { return finished_; }
+  const OptimizerResult& result() const override { return res_; }
 
  private:
   // Population n and its elite count; keeps the distribution.
@@ -173,8 +189,12 @@ class Ttgo final : public Optimizer {
   TtgoConfig config_;
 };
 
-/// "cem-md", "shooting" or "ttgo", with optional overrides of its config fields (JSON object).
-/// Throws std::invalid_argument naming the optimiser or field, the bad value and the allowed range.
+/// A registered optimiser (optimizer_names()) with optional overrides of its config fields (JSON
+/// object). Throws std::invalid_argument naming the optimiser or field, the bad value and the allowed
+/// range, or an unknown name and the registered ones.
 std::unique_ptr<Optimizer> make_optimizer(const std::string& name, const nlohmann::json& overrides = nlohmann::json::object());
+/// The registered optimiser names, in registration order: cem-md, shooting, ttgo. What requests,
+/// benchmarks and tests validate against.
+const std::vector<std::string>& optimizer_names();
 
 }  // namespace lsp::planner

@@ -51,7 +51,7 @@ struct CacheEntry {
   /// A CEM-MD run paused when it first reached the target (PlannerConfig::first_solution_error),
   /// with its objective; finish() resumes it to convergence.
   std::unique_ptr<SkeletonObjective> objective;
-  std::unique_ptr<CemRun> run;
+  std::unique_ptr<OptimizerRun> run;
   /// Reported to PlannerConfig::on_progress as a new solution.
   bool announced = false;
 };
@@ -63,9 +63,7 @@ class SkeletonCache {
                 Clock::time_point t0)
       : domain_(d), library_(lib), query_(q), config_(c), objective_config_(oc), t0_(t0),
         optimizer_(make_optimizer(q.optimizer, c.optimizer_options)),
-        threshold_(c.error_threshold > 0 ? c.error_threshold : d.geometry.success_error) {
-    cem_ = dynamic_cast<const CemMd*>(optimizer_.get());
-  }
+        threshold_(c.error_threshold > 0 ? c.error_threshold : d.geometry.success_error) {}
 
   const CacheEntry& get(const std::vector<int>& ops) {
     const auto it = cache_.find(ops);
@@ -87,10 +85,11 @@ class SkeletonCache {
     }
     OptimizerResult r;
     ++calls_;
-    if (cem_ && config_.first_solution_error > 0) {
-      // Pause as soon as the best sample reaches the target tightly enough; finish() resumes.
+    if (config_.first_solution_error > 0) {
+      // Pause as soon as the best sample reaches the target tightly enough (an optimiser that can
+      // pause: CEM-MD); finish() resumes.
       const double first = std::min(config_.first_solution_error, threshold_);
-      auto run = std::make_unique<CemRun>(*obj, cem_->config(), std::mt19937_64(seed));
+      auto run = optimizer_->start(*obj, seed);
       const SkeletonObjective& o = *obj;
       r = run->run([&](const Eigen::VectorXd& z) { return reaches(o.details(z), first); });
       if (!run->finished()) e.run = std::move(run), e.objective = std::move(obj);
@@ -181,7 +180,6 @@ class SkeletonCache {
   ObjectiveConfig objective_config_;
   Clock::time_point t0_;
   std::unique_ptr<Optimizer> optimizer_;
-  const CemMd* cem_ = nullptr;
   double threshold_;
   std::map<std::vector<int>, CacheEntry> cache_;
   int calls_ = 0;

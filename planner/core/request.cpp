@@ -1,8 +1,10 @@
 #include "planner/core/request.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 
+#include "planner/core/optimizer.hpp"
 #include "planner/pddl/parse_error.hpp"
 
 namespace lsp::planner {
@@ -162,8 +164,12 @@ ParsedRequest parse_plan_request(const nlohmann::json& j, const std::map<std::st
   }
   if (j.contains("optimizer")) {
     const auto& o = j["optimizer"];
-    if (!o.is_string() || (o != "cem-md" && o != "shooting" && o != "ttgo"))
-      throw RequestError("optimizer", "expected one of cem-md, shooting, ttgo, got " + o.dump());
+    const auto& names = optimizer_names();
+    if (!o.is_string() || std::find(names.begin(), names.end(), o.get<std::string>()) == names.end()) {
+      std::string allowed;
+      for (const auto& n : names) allowed += (allowed.empty() ? "" : ", ") + n;
+      throw RequestError("optimizer", "expected one of " + allowed + ", got " + o.dump());
+    }
     q.optimizer = o.get<std::string>();
   }
   if (j.contains("lambda")) {

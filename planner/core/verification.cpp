@@ -5,26 +5,10 @@
 #include <random>
 #include <stdexcept>
 
+#include "common/skills/registry.hpp"
+
 namespace lsp::planner {
 namespace {
-
-// Distance of a final skill state from the skill's goal (the origin of its frame; pivot: beta_goal).
-double residual(const std::string& skill, const Eigen::RowVectorXd& s) {
-  if (skill == "pivot") return std::abs(s(0) - s(1));
-  const int n = skill == "push" ? 3 : static_cast<int>(s.size());  // push: (x, y, theta) of 6 columns
-  double r2 = 0.0;
-  for (int i = 0; i < n; ++i) {
-    const bool angle = (skill == "push" || skill == "pull") ? i == 2 : i >= 3;
-    const double v = angle ? skills::wrap_angle(s(i)) : s(i);
-    r2 += v * v;
-  }
-  return std::sqrt(r2);
-}
-
-int position_columns(const std::string& skill) {
-  if (skill == "pivot") return 0;
-  return (skill == "push" || skill == "pull") ? 2 : 3;
-}
 
 // Steps between two polls of the stop callback: a few milliseconds of rollout.
 constexpr int steps_per_poll = 50;
@@ -71,6 +55,7 @@ Verification verify_solution(const DomainGeometry& geometry, const Solution& sol
     const auto it = executors.find(skill);
     if (it == executors.end()) throw std::invalid_argument("verify: no policy for skill '" + skill + "' (step " + std::to_string(k) + ")");
     const SkillExecutor& ex = it->second;
+    const skills::SkillRecord& record = skills::skill_record(skill);
     StepCheck sc;
     sc.action = k < solution.actions.size() ? solution.actions[k] : skill;
     sc.skill = skill;
@@ -81,10 +66,10 @@ Verification verify_solution(const DomainGeometry& geometry, const Solution& sol
       pol = [&, base = ex.policy](const tt::PointBatch& x, tt::PointBatch& u) {
         tt::PointBatch noisy = x;
         const int d = static_cast<int>(x.cols());
-        // Noise on the physical coordinates only (not on the push face, the pusher gap or the pivot goal).
-        const int noisy_cols = skill == "push" ? 3 : skill == "pivot" ? 1 : d;
+        // Noise on the observed coordinates only (not on the push face, the pusher gap or the pivot goal).
         for (Eigen::Index p = 0; p < x.rows(); ++p)
-          for (int c = 0; c < noisy_cols; ++c) noisy(p, c) += config.observation_noise * normal(rng);
+          for (int c : record.observed_columns)
+            if (c < d) noisy(p, c) += config.observation_noise * normal(rng);
         base(noisy, u);
       };
     }
@@ -95,7 +80,7 @@ Verification verify_solution(const DomainGeometry& geometry, const Solution& sol
       if (config.disturbance_step >= 0 && config.disturbance_step < config.steps) {
         const int before = std::max(1, config.disturbance_step);
         completed = advance(*ex.skill, pol, x, before, config.stop, success);
-        for (int c = 0; c < position_columns(skill); ++c) x(0, c) += config.disturbance_m;
+        for (int c : record.position_columns) x(0, c) += config.disturbance_m;
         if (completed && config.steps > before) completed = advance(*ex.skill, pol, x, config.steps - before, config.stop, success);
       } else {
         completed = advance(*ex.skill, pol, x, config.steps, config.stop, success);
@@ -105,7 +90,7 @@ Verification verify_solution(const DomainGeometry& geometry, const Solution& sol
         return out;
       }
       sc.success = sc.success && success;
-      sc.residual = std::max(sc.residual, residual(skill, x.row(0)));
+      sc.residual = std::max(sc.residual, record.residual(x.row(0)));
     }
     last = sc.residual;
     out.steps.push_back(sc);

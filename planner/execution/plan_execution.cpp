@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <memory>
 #include <stdexcept>
 
@@ -52,6 +53,20 @@ double final_error_of(const Eigen::VectorXd& x, const Target& t) {
   return std::sqrt(e2);
 }
 
+// How each operator kind (planner/core/operators/) is executed: the segments, their goals and the
+// gripper. A kind the table does not list cannot be executed (an error naming it), never a default.
+enum class ExecKind { planar, pivot, grasp_carry, tool_grasp, tool_place, tool_pull, tool_release };
+
+ExecKind exec_kind(const OperatorSpec& op) {
+  static const std::map<std::string, ExecKind> kinds = {
+      {"planar", ExecKind::planar},         {"pivot", ExecKind::pivot},           {"grasp_carry", ExecKind::grasp_carry},
+      {"tool_grasp", ExecKind::tool_grasp}, {"tool_place", ExecKind::tool_place}, {"tool_pull", ExecKind::tool_pull},
+      {"tool_release", ExecKind::tool_release}};
+  const auto it = kinds.find(op.kind);
+  if (it == kinds.end()) throw std::invalid_argument("execute: operator '" + op.action + "' has kind '" + op.kind + "', which execution does not know");
+  return it->second;
+}
+
 // One plan step in the simulator: the operator kind decides the segments, their goals and the gripper.
 class StepRunner {
  public:
@@ -67,18 +82,18 @@ class StepRunner {
     const sim::Observation now = ex_.observe();
     sim::SegmentGoal goal;
     const double z0 = g_.scene.table_z;
-    switch (op.kind) {
-      case OperatorKind::planar:
+    switch (exec_kind(op)) {
+      case ExecKind::planar:
         goal.body = sim::SegmentGoal::Body::object;
         goal.planar << planned_after(kOx), planned_after(kOy), planned_after(kOyaw);
         segment(st, op.skill, goal, Contact::skill);
         break;
-      case OperatorKind::pivot:
+      case ExecKind::pivot:
         goal.beta_goal = sim::pivot_angle(object_of(planned_before), object_of(planned_after));
         goal.pivot_start = now.object;
         segment(st, op.skill, goal, Contact::skill);
         break;
-      case OperatorKind::grasp_carry: {
+      case ExecKind::grasp_carry: {
         // The grasp is fixed in the object's frame: where the plan holds the object at the end, applied
         // to where the object is now.
         const Pose6 offset = skills::se3_in_frame(hand_of(planned_after), object_of(planned_after));
@@ -90,7 +105,7 @@ class StepRunner {
         segment(st, op.skill, goal, Contact::none);
         break;
       }
-      case OperatorKind::tool_grasp: {
+      case ExecKind::tool_grasp: {
         const Pose6 offset = skills::se3_in_frame(hand_of(planned_after), tool_of(planned_after, z0));
         Pose6 tool_now;
         tool_now << now.tool(0), now.tool(1), z0, 0.0, 0.0, now.tool(2);
@@ -100,17 +115,17 @@ class StepRunner {
         if (!ex_.grip(0.0, 0.4)) return finish(st, t0);
         break;
       }
-      case OperatorKind::tool_place:
+      case ExecKind::tool_place:
         goal.body = sim::SegmentGoal::Body::hand;
         goal.hand = hand_of(planned_after);
         segment(st, op.skill, goal, Contact::approach_holding);
         break;
-      case OperatorKind::tool_pull:
+      case ExecKind::tool_pull:
         goal.body = sim::SegmentGoal::Body::tool;
         goal.planar << planned_after(kTx), planned_after(kTy), planned_after(kTyaw);
         segment(st, op.skill, goal, Contact::none);
         break;
-      case OperatorKind::tool_release:
+      case ExecKind::tool_release:
         if (!ex_.grip(ex_.world().spec().physics.finger_open_m, 0.3)) return finish(st, t0);
         goal.body = sim::SegmentGoal::Body::hand;
         goal.hand = hand_of(planned_after);

@@ -3,11 +3,13 @@
 // TTs of known smooth functions on the real skills' state grids (stand-ins until trained models exist),
 // and the paths of the domain files.
 
+#include <algorithm>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "common/skills/registry.hpp"
 #include "common/skills/skill.hpp"
 #include "common/store/model_store.hpp"
 #include "common/tt/tensor_train.hpp"
@@ -45,14 +47,16 @@ inline tt::TensorTrain sum_tt(const std::vector<Eigen::VectorXd>& f) {
 }
 
 /// Synthetic value of a skill: V(s) = -sum_k (s_k / l_k)^2 with l = 0.5 m for positions and pi for
-/// angles (the Eq. 11 normalisers), the push face and gap contributing nothing; pivot:
+/// angles (the Eq. 11 normalisers; the record says which columns are which), the contact columns (push
+/// face and gap) contributing nothing; a skill regulated to a goal column (pivot):
 /// V = -((beta - beta_goal) / pi)^2 (rank 3: beta^2 - 2 beta beta_goal + beta_goal^2).
 inline store::Model synthetic_model(const std::string& skill) {
-  const auto sk = skills::make_skill(skill);
+  const skills::SkillRecord& rec = skills::skill_record(skill);
+  const auto sk = rec.make(nlohmann::json::object());
   const tt::Grid& g = sk->state_grid();
   store::Model m;
   m.skill = skill;
-  if (skill == "pivot") {
+  if (rec.goal_column >= 0) {
     const auto& a = g.axis(0);
     const auto& b = g.axis(1);
     const double s = -1.0 / (skills::kPi * skills::kPi);
@@ -66,9 +70,9 @@ inline store::Model synthetic_model(const std::string& skill) {
   for (int k = 0; k < g.dims(); ++k) {
     const auto& ax = g.axis(k);
     Eigen::VectorXd v = Eigen::VectorXd::Zero(ax.size());
-    const std::string& nm = ax.name();
-    const bool ignore = ax.is_categorical() || nm == "gap" || nm == "p_y";
-    const bool angle = !ignore && ax.hi() > 3.0;  // the angle axes are [-pi, pi]
+    const auto in = [k](const std::vector<int>& cols) { return std::find(cols.begin(), cols.end(), k) != cols.end(); };
+    const bool ignore = ax.is_categorical() || in(rec.contact_columns);
+    const bool angle = !ignore && in(rec.angle_columns);
     if (!ignore)
       for (int i = 0; i < ax.size(); ++i) v(i) = -std::pow(ax.node(i) / (angle ? skills::kPi : 0.5), 2);
     f.push_back(v);
@@ -79,7 +83,7 @@ inline store::Model synthetic_model(const std::string& skill) {
 
 inline SkillLibrary synthetic_library() {
   SkillLibrary lib;
-  for (const std::string s : {"push", "pivot", "pull", "pick", "place"}) lib[s] = synthetic_model(s);
+  for (const std::string& s : skills::skill_names()) lib[s] = synthetic_model(s);
   return lib;
 }
 

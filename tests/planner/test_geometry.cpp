@@ -35,7 +35,7 @@ TEST_CASE("the domain geometries load and cover the operators", "[geometry]") {
   CHECK(pw.vars.at("y").rule == "flush_wall");
   const DomainGeometry pm = load_geometry(test::domains_dir() + "/pm/geometry.json");
   CHECK(pm.dims() == 15);
-  CHECK(pm.op("pull_tool").kind == OperatorKind::tool_pull);
+  CHECK(pm.op("pull_tool").kind == "tool_pull");
   REQUIRE_THROWS_WITH(pm.op("fly"), Catch::Contains("no geometric spec for operator 'fly'"));
 }
 

@@ -86,7 +86,8 @@ TEST_CASE("CEM-MD picks the category with the narrow higher peak", "[optimizer]"
 
 TEST_CASE("optimisers are deterministic for a seed", "[optimizer]") {
   auto f = mixed_quadratic();
-  for (const char* name : {"cem-md", "shooting", "ttgo"}) {
+  REQUIRE(optimizer_names() == std::vector<std::string>{"cem-md", "shooting", "ttgo"});
+  for (const std::string& name : optimizer_names()) {
     const auto opt = make_optimizer(name);
     const OptimizerResult a = opt->optimize(f, 42), b = opt->optimize(f, 42);
     INFO(name);

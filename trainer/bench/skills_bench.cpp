@@ -12,6 +12,7 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include "common/skills/skill.hpp"
 #include "trainer/bench/batch/runner.hpp"
 #include "trainer/bench/commands.hpp"
 #include "trainer/bench/table1/batch_jobs.hpp"
@@ -86,7 +87,7 @@ void add_skills_bench(CLI::App& app) {
   sub->add_option("--budget", cli->req.budgets, budget_help + " (default: quick)")->check(CLI::IsMember({"quick", "equal-time", "10x", "paper", "tiny"}));
   sub->add_option("--seeds", cli->req.seeds, "seeds 1..N of every method's training, [1, 1000] (default: 3)")->check(CLI::Range(1, 1000));
   sub->add_option("--skills", cli->req.skills, "skills; a skill with the same dynamics as an earlier one (place after pick) copies its rows (default: all five)")
-      ->check(CLI::IsMember({"push", "pivot", "pull", "pick", "place"}));
+      ->check(CLI::IsMember(skills::skill_names()));
   sub->add_option("--methods", cli->req.methods, "methods: ttpi, sac, ppo (default: all three)")->check(CLI::IsMember({"ttpi", "sac", "ppo"}));
   sub->add_option("--out", cli->out, "results folder: results.csv, jobs/<id>/ (models, curves, logs) (default: skills-batch)");
   sub->add_option("--jobs", cli->jobs, "jobs run in parallel as worker processes, [1, 256]; ignored under mpirun (default: 1)")->check(CLI::Range(1, 256));

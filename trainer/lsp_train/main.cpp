@@ -243,6 +243,8 @@ int main(int argc, char** argv) {
   auto* list = app.add_subcommand("list", "List the skills in the store with their training metrics.");
   list->add_option("--store", store, "Model store directory")->capture_default_str();
 
+  auto* names = app.add_subcommand("skills", "Print the name of every skill lsp-train can train, one per line, in library order.");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -267,6 +269,10 @@ int main(int argc, char** argv) {
     if (*eval) return run_eval(skill, store, starts, pairs, seed, horizon, fraction, format, threads);
     if (*info) return run_info(skill, store);
     if (*list) return run_list(store);
+    if (*names) {
+      for (const auto& n : skills::skill_names()) std::printf("%s\n", n.c_str());
+      return 0;
+    }
   } catch (const InputError& e) {
     std::fprintf(stderr, "lsp-train: error: %s\n", e.what());
     return 2;

@@ -10,6 +10,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "common/skills/registry.hpp"
 #include "trainer/rl/agent_impl.hpp"
 
 namespace lsp::trainer {
@@ -81,10 +82,10 @@ SacConfig sac_profile(const std::string& profile, const std::string& skill) {
   SacConfig c;
   if (profile == "quick") {
     // 16 parallel episodes of 200 steps, a gradient step every 4 transitions. Measured on 2 shared
-    // cores (one seed): 20k steps (~35 s) solve pivot and pull; the 6-D pick/place need 40k (~100 s;
-    // 20k: success 0). Push is not solved at 40k either (success 0 with a fixed face), so it keeps
-    // the generic budget.
-    c.env_steps = (skill == "pick" || skill == "place") ? 40000 : 20000;
+    // cores (one seed): 20k steps (~35 s) solve pivot and pull; the 6-D pose skills (pick/place) need
+    // 40k (~100 s; 20k: success 0). Push is not solved at 40k either (success 0 with a fixed face), so
+    // it keeps the generic budget.
+    c.env_steps = !skill.empty() && skills::skill_record(skill).world_dims == 6 ? 40000 : 20000;
     c.envs = 16;
     c.horizon = 200;
     c.replay_ratio = 0.25;
