@@ -6,12 +6,12 @@
 #include <memory>
 #include <stdexcept>
 
+#include "common/base/angles.hpp"
 #include "common/skills/skill.hpp"
 
 namespace lsp::sim {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kHalfPi = 0.5 * kPi;
 
 double unwrap_near(double a, double ref) { return ref + std::remainder(a - ref, 2.0 * kPi); }

@@ -9,10 +9,11 @@
 #include <mujoco/mujoco.h>
 #include <spdlog/spdlog.h>
 
+#include "common/base/angles.hpp"
+
 namespace lsp::sim {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 int id_of(const mjModel* m, mjtObj type, const char* name) {
   const int id = mj_name2id(m, type, name);

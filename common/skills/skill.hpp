@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "common/base/angles.hpp"
 #include "common/skills/parameters.hpp"
 #include "common/tt/grid.hpp"
 
@@ -18,7 +19,6 @@ namespace lsp::skills {
 /// Batch of booleans, one per point.
 using BoolArray = Eigen::Array<bool, Eigen::Dynamic, 1>;
 
-inline constexpr double kPi = 3.14159265358979323846;
 
 /// Wraps an angle to (-pi, pi].
 double wrap_angle(double a);

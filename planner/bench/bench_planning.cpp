@@ -12,6 +12,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "common/base/text.hpp"
 #include "common/skills/skill.hpp"
 #include "common/store/model_store.hpp"
 
@@ -73,7 +74,7 @@ planner::Target random_target(const planner::DomainGeometry& g, std::mt19937_64&
   double r[5];
   for (double& v : r) v = u(rng);
   auto in = [](double z, double lo, double hi) { return lo + (hi - lo) * z; };
-  const double pi = skills::kPi;
+  const double pi = lsp::kPi;
   Target t;
   t.value = g.initial;
   t.scored = {kOx, kOy, kOz, kOroll, kOpitch, kOyaw};
@@ -100,10 +101,6 @@ planner::Target random_target(const planner::DomainGeometry& g, std::mt19937_64&
   return t;
 }
 
-std::string join_actions(const std::vector<std::string>& actions) {
-  std::string s;
-  for (const auto& a : actions) s += (s.empty() ? "" : "-") + a;
-  return s;
-}
+std::string join_actions(const std::vector<std::string>& actions) { return join(actions, "-"); }
 
 }  // namespace lsp::planner::bench

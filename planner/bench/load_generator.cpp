@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "common/base/text.hpp"
 #include "planner/rpc/request_stats.hpp"
 #include "planner/rpc/rpc_client.hpp"
 
@@ -14,8 +15,7 @@ namespace {
 
 void check_range(const char* name, long long v, long long lo, long long hi) {
   if (v < lo || v > hi)
-    throw std::invalid_argument(std::string(name) + " = " + std::to_string(v) + " is outside [" + std::to_string(lo) +
-                                ", " + std::to_string(hi) + "]");
+    throw std::invalid_argument(outside_message(name, static_cast<double>(v), static_cast<double>(lo), static_cast<double>(hi)));
 }
 
 }  // namespace

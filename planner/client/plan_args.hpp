@@ -42,14 +42,6 @@ struct PlanArgs {
   bool explain = false;
 };
 
-/// A number written as a decimal or as [sign][coefficient]pi[/divisor] ("pi", "-pi/2", "3pi/4").
-/// Throws std::invalid_argument("cannot read ...") if it is neither or not finite.
-double parse_number_text(const std::string& text);
-
-/// The same for a JSON value: a number, or a string in the form above (geometry.json writes angles so).
-/// Throws std::invalid_argument naming `field`.
-double parse_number_json(const nlohmann::json& value, const std::string& field);
-
 /// `count` comma-separated numbers as a JSON array; "_" becomes null when allow_unscored. Throws
 /// std::invalid_argument with one line naming `flag` and the allowed form.
 nlohmann::json parse_pose(const std::string& text, int count, const std::string& flag, const std::string& form,

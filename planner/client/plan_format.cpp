@@ -6,6 +6,7 @@
 #include <ostream>
 #include <stdexcept>
 
+#include "common/base/angles.hpp"
 #include "planner/client/plan_args.hpp"
 #include "planner/client/plan_explanation.hpp"
 
@@ -13,7 +14,6 @@ namespace lsp::planner {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 std::string printf_text(const char* format, double v) {
   char buffer[64];

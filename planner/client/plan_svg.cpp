@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "common/base/numbers.hpp"
 #include "planner/client/plan_args.hpp"
 
 namespace lsp::planner {

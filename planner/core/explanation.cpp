@@ -5,6 +5,7 @@
 
 #include <spdlog/fmt/fmt.h>
 
+#include "common/base/text.hpp"
 #include "planner/core/request.hpp"
 
 namespace lsp::planner {
@@ -19,12 +20,6 @@ struct Bound {
 
 nlohmann::json to_json(const Bound& b) {
   return {{"kind", b.kind}, {"what", b.what}, {"value", b.value}, {"lo", b.lo}, {"hi", b.hi}, {"by", b.by}};
-}
-
-std::string join(const std::vector<std::string>& v, const char* sep) {
-  std::string out;
-  for (const auto& x : v) out += (out.empty() ? "" : sep) + x;
-  return out;
 }
 
 std::string step_name(const SkeletonReport& r, std::size_t k) { return fmt::format("step {} ({})", k + 1, r.skeleton[k]); }

@@ -7,13 +7,15 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "common/base/angles.hpp"
+#include "common/base/numbers.hpp"
+#include "common/base/text.hpp"
 #include "common/skills/registry.hpp"
 #include "planner/core/operators/operator_model.hpp"
 
 namespace lsp::planner {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 [[noreturn]] void fail(const std::string& source, const std::string& field, const std::string& what) {
   throw std::invalid_argument(source + ": " + field + ": " + what);
@@ -34,7 +36,7 @@ Eigen::VectorXd vec(const nlohmann::json& v, int n, const std::string& source, c
   Eigen::VectorXd out(n);
   for (int i = 0; i < n; ++i) {
     const std::string f = field + "[" + std::to_string(i) + "]";
-    out(i) = angles_as_pi ? parse_angle_value(v[i], source + ": " + f) : number(v[i], source, f);
+    out(i) = angles_as_pi ? parse_number_json(v[i], source + ": " + f) : number(v[i], source, f);
   }
   return out;
 }
@@ -57,7 +59,7 @@ VarSpec parse_var(const nlohmann::json& v, const std::string& source, const std:
     if (!a.is_array() || a.empty()) fail(source, field + ".values", "expected a non-empty array, got " + dump(a));
     s.kind = VarSpec::Kind::values;
     for (std::size_t i = 0; i < a.size(); ++i)
-      s.values.push_back(parse_angle_value(a[i], source + ": " + field + ".values[" + std::to_string(i) + "]"));
+      s.values.push_back(parse_number_json(a[i], source + ": " + field + ".values[" + std::to_string(i) + "]"));
   }
   if (v.contains("rule")) {
     ++n;
@@ -69,12 +71,6 @@ VarSpec parse_var(const nlohmann::json& v, const std::string& source, const std:
   }
   if (n != 1) fail(source, field, "needs exactly one of range, values, rule");
   return s;
-}
-
-std::string join(const std::vector<std::string>& v) {
-  std::string s;
-  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
-  return s.empty() ? "(none)" : s;
 }
 
 }  // namespace
@@ -89,41 +85,12 @@ std::string coord_name(int c) {
   return (c >= 0 && c < kDimsTool) ? names[c] : "coord[" + std::to_string(c) + "]";
 }
 
-double parse_angle_value(const nlohmann::json& v, const std::string& field) {
-  if (v.is_number()) {
-    const double x = v.get<double>();
-    if (!std::isfinite(x)) throw std::invalid_argument(field + ": must be finite");
-    return x;
-  }
-  if (!v.is_string()) throw std::invalid_argument(field + ": expected a number or an expression like \"-pi/2\", got " + v.dump());
-  // [sign][coefficient]pi[/divisor]
-  const std::string s = v.get<std::string>();
-  std::size_t i = 0;
-  double sign = 1.0;
-  if (i < s.size() && (s[i] == '-' || s[i] == '+')) sign = (s[i++] == '-') ? -1.0 : 1.0;
-  const std::size_t p = s.find("pi", i);
-  if (p == std::string::npos) throw std::invalid_argument(field + ": cannot read \"" + s + "\"; expected e.g. \"pi\", \"-pi/2\", \"3pi/4\"");
-  double coef = 1.0, div = 1.0;
-  try {
-    if (p > i) coef = std::stod(s.substr(i, p - i));
-    if (p + 2 < s.size()) {
-      if (s[p + 2] != '/') throw std::invalid_argument("");
-      std::size_t used = 0;
-      div = std::stod(s.substr(p + 3), &used);
-      if (p + 3 + used != s.size() || div == 0.0) throw std::invalid_argument("");
-    }
-  } catch (const std::exception&) {
-    throw std::invalid_argument(field + ": cannot read \"" + s + "\"; expected e.g. \"pi\", \"-pi/2\", \"3pi/4\"");
-  }
-  return sign * coef * kPi / div;
-}
-
 const OperatorSpec& DomainGeometry::op(const std::string& action) const {
   const auto it = operators.find(action);
   if (it == operators.end()) {
     std::vector<std::string> known;
     for (const auto& [k, v] : operators) known.push_back(k);
-    throw std::invalid_argument("domain " + domain + ": no geometric spec for operator '" + action + "'; known: " + join(known));
+    throw std::invalid_argument("domain " + domain + ": no geometric spec for operator '" + action + "'; known: " + join(known, ", ", "(none)"));
   }
   return it->second;
 }
@@ -173,7 +140,7 @@ DomainGeometry parse_geometry(const nlohmann::json& j, const std::string& source
         s.object_size = vec(v, 3, source, f, false);
         if ((s.object_size.array() <= 0).any()) fail(source, f, "sizes must be > 0, got " + dump(v));
       } else if (fields.count(k)) {
-        *fields[k] = parse_angle_value(v, source + ": " + f);
+        *fields[k] = parse_number_json(v, source + ": " + f);
       } else {
         fail(source, f, "unknown scene field");
       }
@@ -249,14 +216,14 @@ DomainGeometry parse_geometry(const nlohmann::json& j, const std::string& source
         if (skills::skill_record(n).world_dims == op.model->skill_world_dims()) fit.push_back(n);
       fail(source, f + ".skill", "'" + op.skill + "' cannot run kind " + op.kind + " (it maps " + std::to_string(record->world_dims) +
                                      " long-horizon degrees of freedom, the kind " + std::to_string(op.model->skill_world_dims()) +
-                                     "); allowed: " + join(fit));
+                                     "); allowed: " + join(fit, ", ", "(none)"));
     }
     const auto& names = op.model->variables();
     if (o.contains("vars")) {
       if (!o["vars"].is_object()) fail(source, f + ".vars", "expected an object");
       for (const auto& [vn, vv] : o["vars"].items()) {
         if (std::find(names.begin(), names.end(), vn) == names.end())
-          fail(source, f + ".vars." + vn, "not a variable of this kind; allowed: " + join(names));
+          fail(source, f + ".vars." + vn, "not a variable of this kind; allowed: " + join(names, ", ", "(none)"));
         op.vars[vn] = parse_var(vv, source, f + ".vars." + vn);
       }
     }
@@ -274,7 +241,7 @@ DomainGeometry parse_geometry(const nlohmann::json& j, const std::string& source
       const auto& known = switch_constraint_names();
       for (const auto& c : o["constraints"]) {
         if (!c.is_string() || std::find(known.begin(), known.end(), c.get<std::string>()) == known.end())
-          fail(source, f + ".constraints", "unknown constraint " + dump(c) + "; allowed: " + join(known));
+          fail(source, f + ".constraints", "unknown constraint " + dump(c) + "; allowed: " + join(known, ", ", "(none)"));
         const std::string cn = c.get<std::string>();
         if ((cn == "clear_wall" || cn == "flush_wall") && !s.has_wall) fail(source, f + ".constraints", cn + " needs scene.wall_y");
         if (cn == "overhang" && !s.has_edge) fail(source, f + ".constraints", "overhang needs scene.edge_x");

@@ -117,9 +117,6 @@ struct DomainGeometry {
   const OperatorSpec& op(const std::string& action) const;
 };
 
-/// Parses a number or an expression of pi: "pi", "-pi/2", "3pi/4", "0.5" (field names the input in errors).
-double parse_angle_value(const nlohmann::json& v, const std::string& field);
-
 /// Builds the geometry from its JSON; `source` names the file in errors. Throws std::invalid_argument
 /// naming the source, the field, the bad value and the allowed values.
 DomainGeometry parse_geometry(const nlohmann::json& j, const std::string& source = "geometry.json");

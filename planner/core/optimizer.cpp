@@ -7,6 +7,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "common/base/text.hpp"
 #include "common/tt/cross.hpp"
 #include "common/tt/optimize.hpp"
 
@@ -56,8 +57,7 @@ void field(const nlohmann::json& o, const std::string& opt, const char* key, T& 
   const double x = v.get<double>();
   const bool ok = std::isfinite(x) && (lo_open ? x > lo : x >= lo) && x <= hi && (!std::is_integral<T>::value || x == std::floor(x));
   if (!ok)
-    throw std::invalid_argument(opt + "." + key + ": " + v.dump() + " is outside " + (lo_open ? "(" : "[") + std::to_string(lo) + ", " +
-                                std::to_string(hi) + "]" + (std::is_integral<T>::value ? " (integer)" : ""));
+    throw std::invalid_argument(outside_message(opt + "." + key, x, lo, hi, lo_open) + (std::is_integral<T>::value ? " (integer)" : ""));
   dst = static_cast<T>(x);
 }
 

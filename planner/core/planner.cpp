@@ -12,6 +12,7 @@
 #include <omp.h>
 #include <spdlog/spdlog.h>
 
+#include "common/base/text.hpp"
 #include "planner/core/optimizer.hpp"
 
 namespace lsp::planner {
@@ -100,7 +101,7 @@ class SkeletonCache {
     s.z = r.z;
     s.evaluation = (e.objective ? *e.objective : *obj).details(r.z);
     e.reached = reaches(s.evaluation, threshold_);
-    spdlog::debug("skeleton {}: error {:.4f}, violation {:.2e}, J {:.3f}, {} generations{}, {:.1f} ms", join(s.skeleton),
+    spdlog::debug("skeleton {}: error {:.4f}, violation {:.2e}, J {:.3f}, {} generations{}, {:.1f} ms", join(s.skeleton, "-"),
                   s.evaluation.final_error, s.evaluation.violation, s.evaluation.objective, r.iterations, e.run ? " (paused)" : "",
                   1e3 * r.seconds);
     return cache_.emplace(ops, std::move(e)).first->second;
@@ -135,7 +136,7 @@ class SkeletonCache {
       const OptimizerResult& r = e.run->run(improved);
       add_times(r, before);
       Evaluation ev = e.objective->details(r.z);
-      spdlog::debug("skeleton {}: resumed to error {:.4f}, J {:.3f}, {} generations, {:.1f} ms", join(e.solution.skeleton), ev.final_error,
+      spdlog::debug("skeleton {}: resumed to error {:.4f}, J {:.3f}, {} generations, {:.1f} ms", join(e.solution.skeleton, "-"), ev.final_error,
                     ev.objective, r.iterations, 1e3 * r.seconds);
       if (reaches(ev, threshold_)) e.solution.z = r.z, e.solution.evaluation = std::move(ev);
     }
@@ -164,12 +165,6 @@ class SkeletonCache {
     st.optimizer_ms = optimizer_ms_;
     st.approximation_ms = approximation_ms_;
     st.inference_ms = inference_ms_;
-  }
-
-  static std::string join(const std::vector<std::string>& v) {
-    std::string out;
-    for (const auto& x : v) out += (out.empty() ? "" : "-") + x;
-    return out;
   }
 
  private:

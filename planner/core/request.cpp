@@ -4,6 +4,7 @@
 #include <cmath>
 #include <set>
 
+#include "common/base/text.hpp"
 #include "planner/core/optimizer.hpp"
 #include "planner/pddl/parse_error.hpp"
 
@@ -76,7 +77,7 @@ long integer(const nlohmann::json& v, const std::string& field, long lo, long hi
   if (!v.is_number_integer() && !(v.is_number() && std::floor(v.get<double>()) == v.get<double>()))
     throw RequestError(field, "expected an integer, got " + v.dump());
   const double x = v.get<double>();
-  if (x < lo || x > hi) throw RequestError(field, v.dump() + " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  if (x < lo || x > hi) throw RequestError(field, outside_text(x, static_cast<double>(lo), static_cast<double>(hi)));
   return static_cast<long>(x);
 }
 

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <set>
 
+#include "common/base/text.hpp"
 #include "planner/core/explanation.hpp"
 #include "planner/core/verification.hpp"
 
@@ -57,7 +58,7 @@ double number(const nlohmann::json& v, const std::string& field, double lo, doub
   if (!v.is_number()) throw RequestError(field, "expected a number, got " + v.dump());
   const double x = v.get<double>();
   if (!std::isfinite(x) || x < lo || x > hi)
-    throw RequestError(field, v.dump() + " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    throw RequestError(field, outside_text(x, lo, hi));
   return x;
 }
 

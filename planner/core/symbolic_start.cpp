@@ -15,7 +15,6 @@
 namespace lsp::planner {
 namespace {
 
-using skills::kPi;
 
 struct Probe {
   const DomainGeometry& g;

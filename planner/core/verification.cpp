@@ -5,6 +5,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "common/base/text.hpp"
 #include "common/skills/registry.hpp"
 
 namespace lsp::planner {
@@ -42,7 +43,7 @@ ExecutorMap executors_from(const std::map<std::string, policy::SkillModel>& mode
 Verification verify_solution(const DomainGeometry& geometry, const Solution& solution, const ExecutorMap& executors,
                              const VerifyConfig& config) {
   if (config.steps < 1 || config.steps > max_verify_steps)
-    throw std::invalid_argument("verify.steps: " + std::to_string(config.steps) + " is outside [1, " + std::to_string(max_verify_steps) + "]");
+    throw std::invalid_argument(outside_message("verify.steps", config.steps, 1, max_verify_steps));
   if (!(config.observation_noise >= 0)) throw std::invalid_argument("verify.observation_noise: must be >= 0");
   if (!std::isfinite(config.disturbance_m)) throw std::invalid_argument("verify.disturbance_m: must be finite");
   const Evaluation& ev = solution.evaluation;

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <set>
 
+#include "common/base/text.hpp"
 #include "common/sim/scene.hpp"
 #include "planner/core/request.hpp"
 #include "planner/execution/scene_from_geometry.hpp"
@@ -15,8 +16,7 @@ double number(const nlohmann::json& v, const std::string& field, double lo, doub
   const double x = v.get<double>();
   const bool below = lo_open ? !(x > lo) : !(x >= lo);
   if (!std::isfinite(x) || below || x > hi)
-    throw RequestError(field, v.dump() + " is outside " + std::string(lo_open ? "(" : "[") + nlohmann::json(lo).dump() + ", " +
-                                  nlohmann::json(hi).dump() + "]");
+    throw RequestError(field, outside_text(x, lo, hi, lo_open));
   return x;
 }
 

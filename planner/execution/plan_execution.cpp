@@ -7,6 +7,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "common/base/text.hpp"
 #include "common/sim/world.hpp"
 #include "planner/execution/scene_from_geometry.hpp"
 
@@ -199,9 +200,9 @@ ExecutionResult execute_plan(const PlanningDomain& domain, const SkillLibrary& l
   const auto wall0 = std::chrono::steady_clock::now();
   const DomainGeometry& g = domain.geometry;
   if (config.max_replans < 0 || config.max_replans > 20)
-    throw std::invalid_argument("replan: " + std::to_string(config.max_replans) + " is outside [0, 20]");
+    throw std::invalid_argument(outside_message("replan", config.max_replans, 0, 20));
   if (!(config.horizon_s > 0 && config.horizon_s <= 600))
-    throw std::invalid_argument("horizon_s: " + std::to_string(config.horizon_s) + " is outside (0, 600]");
+    throw std::invalid_argument(outside_message("horizon_s", config.horizon_s, 0, 600, true));
   config.perturbation.validate();
   for (const auto& s : solution.evaluation.skills)
     if (!models.count(s)) throw std::invalid_argument("execute: no trained policy loaded for skill '" + s + "'");

@@ -12,4 +12,4 @@ add_library(lsp_rpc
   worker_pool.cpp)
 target_include_directories(lsp_rpc PUBLIC ${PROJECT_SOURCE_DIR})
 find_package(Threads REQUIRED)
-target_link_libraries(lsp_rpc PUBLIC nlohmann_json::nlohmann_json spdlog::spdlog Threads::Threads)
+target_link_libraries(lsp_rpc PUBLIC lsp_base nlohmann_json::nlohmann_json spdlog::spdlog Threads::Threads)

@@ -7,6 +7,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "common/base/text.hpp"
 #include "planner/rpc/params.hpp"
 #include "planner/rpc/rpc_error.hpp"
 #include "planner/rpc/wire_text.hpp"
@@ -57,7 +58,6 @@ int nesting_depth(std::string_view text, int limit) {
   return deepest;
 }
 
-std::string json_number(double v) { return nlohmann::json(v).dump(); }
 
 }  // namespace
 
@@ -82,8 +82,7 @@ void RequestContext::check() const {
 
 Dispatcher::Dispatcher(DispatcherConfig config) : config_(config), stats_(config.stats_window) {
   if (config.default_deadline_ms < 1 || config.default_deadline_ms > max_deadline_ms)
-    throw std::invalid_argument("default_deadline_ms = " + std::to_string(config.default_deadline_ms) +
-                                " is outside [1, " + std::to_string(max_deadline_ms) + "]");
+    throw std::invalid_argument(outside_message("default_deadline_ms", config.default_deadline_ms, 1, max_deadline_ms));
 }
 
 void Dispatcher::add(const std::string& method, Handler handler, MethodLimits limits) {
@@ -91,8 +90,7 @@ void Dispatcher::add(const std::string& method, Handler handler, MethodLimits li
   if (method.empty()) throw std::invalid_argument("Dispatcher::add: method name must not be empty");
   if (!handler) throw std::invalid_argument("Dispatcher::add('" + method + "'): empty handler");
   if (limits.max_deadline_ms < 1 || limits.max_deadline_ms > max_deadline_ms)
-    throw std::invalid_argument("Dispatcher::add('" + method + "'): max_deadline_ms: " + std::to_string(limits.max_deadline_ms) +
-                                " is outside [1, " + std::to_string(max_deadline_ms) + "]");
+    throw std::invalid_argument("Dispatcher::add('" + method + "'): " + outside_message("max_deadline_ms", limits.max_deadline_ms, 1, max_deadline_ms));
   if (!handlers_.emplace(method, Method{std::move(handler), limits}).second)
     throw std::invalid_argument("Dispatcher::add: method '" + method + "' is already registered");
 }
@@ -212,8 +210,7 @@ std::optional<nlohmann::json> Dispatcher::handle_request(const nlohmann::json& r
     const double deadline_ms = optional_param<double>(
         *params, deadline_field, std::min(config_.default_deadline_ms, limits.max_deadline_ms));
     if (!(deadline_ms > 0.0 && deadline_ms <= limits.max_deadline_ms))
-      throw InvalidParams(deadline_field, json_number(deadline_ms) + " is outside (0, " +
-                                              std::to_string(limits.max_deadline_ms) + "]");
+      throw InvalidParams(deadline_field, outside_text(deadline_ms, 0, limits.max_deadline_ms, true));
     ctx.deadline = received + std::chrono::duration_cast<SteadyClock::duration>(
                                   std::chrono::duration<double, std::milli>(deadline_ms));
     ctx.check();  // it may have waited in the queue past its deadline, or its client may be gone

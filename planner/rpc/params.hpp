@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/base/text.hpp"
 #include "planner/rpc/rpc_error.hpp"
 
 namespace lsp::planner {
@@ -81,8 +82,7 @@ T optional_param(const nlohmann::json& params, const std::string& field, T fallb
 template <class T>
 T check_range(const std::string& field, T value, T lo, T hi) {
   if (!(value >= lo && value <= hi))
-    throw InvalidParams(field, nlohmann::json(value).dump() + " is outside [" + nlohmann::json(lo).dump() + ", " +
-                                   nlohmann::json(hi).dump() + "]");
+    throw InvalidParams(field, outside_text(static_cast<double>(value), static_cast<double>(lo), static_cast<double>(hi)));
   return value;
 }
 

@@ -13,6 +13,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "common/base/text.hpp"
 #include "planner/rpc/line_framer.hpp"
 #include "planner/rpc/rpc_error.hpp"
 #include "planner/rpc/signal_pipe.hpp"
@@ -28,8 +29,7 @@ constexpr std::size_t read_chunk_bytes = 64 * 1024;
 template <class T>
 void check_field(const char* name, T value, T lo, T hi) {
   if (value < lo || value > hi)
-    throw std::invalid_argument(std::string(name) + " = " + std::to_string(value) + " is outside [" +
-                                std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    throw std::invalid_argument(outside_message(name, static_cast<double>(value), static_cast<double>(lo), static_cast<double>(hi)));
 }
 
 int ms_until(SteadyClock::time_point now, SteadyClock::time_point t) {

@@ -94,7 +94,7 @@ TEST_CASE("malformed requests get the right error codes and ids", "[daemon][disp
       {R"({"jsonrpc":"2.0","id":13,"method":"echo","params":{"deadline_ms":"soon"}})", rpc_code::invalid_params, 13,
        "deadline_ms"},
       {R"({"jsonrpc":"2.0","id":14,"method":"echo","params":{"deadline_ms":0}})", rpc_code::invalid_params, 14,
-       "deadline_ms: 0.0 is outside (0, 3600000]"},
+       "deadline_ms: 0 is outside (0, 3600000]"},
       {R"({"jsonrpc":"2.0","id":15,"method":"bad_input"})", rpc_code::invalid_params, 15, "target: 7 values"},
       {R"({"jsonrpc":"2.0","id":16,"method":"bug"})", rpc_code::internal_error, 16, "boom"},
       {R"({"jsonrpc":"2.0","id":17,"method":"raw_json_bug"})", rpc_code::internal_error, 17, "internal error"},
@@ -205,7 +205,7 @@ TEST_CASE("the dispatch table refuses duplicates, empty names and late additions
   REQUIRE_THROWS_WITH(d.add("", h), Catch::Contains("must not be empty"));
   d.freeze();
   REQUIRE_THROWS_WITH(d.add("b", h), Catch::Contains("frozen"));
-  REQUIRE_THROWS_WITH(Dispatcher(DispatcherConfig{0, 16}), Catch::Contains("default_deadline_ms = 0"));
+  REQUIRE_THROWS_WITH(Dispatcher(DispatcherConfig{0, 16}), Catch::Contains("default_deadline_ms: 0 is outside [1, 3600000]"));
 }
 
 TEST_CASE("error_from_exception is the one mapping from exception types to codes", "[daemon][errors]") {
@@ -325,7 +325,7 @@ TEST_CASE("one path for every method: per-method deadline caps, deadline_ms kept
   CHECK(budget == std::chrono::milliseconds(100));
   const json over = call(R"({"jsonrpc":"2.0","id":2,"method":"short","params":{"deadline_ms":200}})");
   CHECK(code_of(over) == rpc_code::invalid_params);
-  CHECK_THAT(over.at("error").at("message").get<std::string>(), Catch::Contains("deadline_ms: 200.0 is outside (0, 100]"));
+  CHECK_THAT(over.at("error").at("message").get<std::string>(), Catch::Contains("deadline_ms: 200 is outside (0, 100]"));
   // deadline_ms is the dispatcher's: the handler sees only its own params.
   call(R"({"jsonrpc":"2.0","id":3,"method":"short","params":{"deadline_ms":50,"a":2}})");
   CHECK(budget == std::chrono::milliseconds(50));

@@ -13,18 +13,19 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
+#include "common/base/angles.hpp"
 #include "daemon_harness.hpp"
 #include "planner/client/plan_args.hpp"
 #include "planner/client/plan_format.hpp"
 #include "planner/client/plan_svg.hpp"
 
 using namespace lsp::planner;
+using lsp::kPi;
 using nlohmann::json;
 using Catch::Matchers::Contains;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 json geometry_of(const std::string& domain) {
   std::ifstream in(std::string(LSP_DOMAINS_DIR) + "/" + domain + "/geometry.json");
@@ -248,13 +249,6 @@ double distance(const std::pair<double, double>& a, const std::pair<double, doub
 }  // namespace
 
 TEST_CASE("plan flags become the planner's request; bad flags are named", "[plan_client]") {
-  CHECK(parse_number_text("0.25") == 0.25);
-  CHECK(parse_number_text("pi/2") == Approx(kPi / 2).epsilon(1e-15));
-  CHECK(parse_number_text("-3pi/4") == Approx(-3 * kPi / 4).epsilon(1e-15));
-  CHECK(parse_number_text("2*pi") == Approx(2 * kPi).epsilon(1e-15));
-  CHECK_THROWS_WITH(parse_number_text("pie"), Contains("cannot read 'pie'"));
-  CHECK_THROWS_WITH(parse_number_text("pi/0"), Contains("cannot read"));
-
   PlanArgs a;
   a.domain = "npm";
   a.target = "0.5, 0.2, 0.06, pi/2, 0, _";

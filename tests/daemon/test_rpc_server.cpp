@@ -174,7 +174,7 @@ TEST_CASE("a second server on a live socket is refused; config is validated", "[
   REQUIRE_THROWS_AS(RpcServer(config, other), SocketInUse);
   Dispatcher bad;
   config.threads = 0;
-  REQUIRE_THROWS_WITH(RpcServer(config, bad), Catch::Contains("threads = 0 is outside [1, 256]"));
+  REQUIRE_THROWS_WITH(RpcServer(config, bad), Catch::Contains("threads: 0 is outside [1, 256]"));
   config.threads = 1;
   config.socket_path = dir.file(std::string(120, 'x'));
   Dispatcher long_path;
@@ -260,5 +260,5 @@ TEST_CASE("run_load counts every request and every failure", "[daemon][server][l
   CHECK(nobody.failed == 200);
   CHECK_THAT(nobody.first_errors.at(0), Catch::Contains("cannot connect"));
   config.clients = 0;
-  REQUIRE_THROWS_WITH(run_load(dir.file("s.sock"), config, status), Catch::Contains("clients = 0 is outside [1, 1024]"));
+  REQUIRE_THROWS_WITH(run_load(dir.file("s.sock"), config, status), Catch::Contains("clients: 0 is outside [1, 1024]"));
 }

@@ -59,7 +59,7 @@ inline store::Model synthetic_model(const std::string& skill) {
   if (rec.goal_column >= 0) {
     const auto& a = g.axis(0);
     const auto& b = g.axis(1);
-    const double s = -1.0 / (skills::kPi * skills::kPi);
+    const double s = -1.0 / (lsp::kPi * lsp::kPi);
     Eigen::MatrixXd c0(a.size(), 3), c1(3 * b.size(), 1);
     for (int i = 0; i < a.size(); ++i) c0.row(i) << s * a.node(i) * a.node(i), s * a.node(i), s;
     for (int j = 0; j < b.size(); ++j) c1.block(3 * j, 0, 3, 1) << 1.0, -2.0 * b.node(j), b.node(j) * b.node(j);
@@ -74,7 +74,7 @@ inline store::Model synthetic_model(const std::string& skill) {
     const bool ignore = ax.is_categorical() || in(rec.contact_columns);
     const bool angle = !ignore && in(rec.angle_columns);
     if (!ignore)
-      for (int i = 0; i < ax.size(); ++i) v(i) = -std::pow(ax.node(i) / (angle ? skills::kPi : 0.5), 2);
+      for (int i = 0; i < ax.size(); ++i) v(i) = -std::pow(ax.node(i) / (angle ? lsp::kPi : 0.5), 2);
     f.push_back(v);
   }
   m.tensors["value"] = {g, sum_tt(f)};
@@ -108,7 +108,7 @@ inline std::string join(const std::vector<std::string>& v) {
 inline Target random_target(const DomainGeometry& g, std::mt19937_64& rng, bool flipped = true) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   auto in = [&](double lo, double hi) { return lo + (hi - lo) * u(rng); };
-  const double pi = skills::kPi;
+  const double pi = lsp::kPi;
   Target t;
   t.value = g.initial;
   t.scored = {kOx, kOy, kOz, kOroll, kOpitch, kOyaw};

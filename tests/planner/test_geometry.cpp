@@ -39,15 +39,6 @@ TEST_CASE("the domain geometries load and cover the operators", "[geometry]") {
   REQUIRE_THROWS_WITH(pm.op("fly"), Catch::Contains("no geometric spec for operator 'fly'"));
 }
 
-TEST_CASE("pi expressions", "[geometry]") {
-  CHECK(parse_angle_value("pi", "f") == Approx(M_PI));
-  CHECK(parse_angle_value("-pi/2", "f") == Approx(-M_PI / 2));
-  CHECK(parse_angle_value("3pi/4", "f") == Approx(0.75 * M_PI));
-  CHECK(parse_angle_value(0.25, "f") == 0.25);
-  REQUIRE_THROWS_WITH(parse_angle_value("tau", "scene.x"), Catch::Contains("scene.x") && Catch::Contains("tau"));
-  REQUIRE_THROWS_WITH(parse_angle_value("pi/0", "f"), Catch::Contains("cannot read"));
-}
-
 TEST_CASE("malformed geometry names the field", "[geometry]") {
   json j = load("npm");
   j["operators"]["push_wall"]["kind"] = "teleport";

@@ -4,13 +4,14 @@
 
 #include <cmath>
 
+#include "common/base/angles.hpp"
 #include "planner/core/optimizer.hpp"
 
 using namespace lsp::planner;
+using lsp::kPi;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 // f(x, c1, c2) = -||x - x*||^2 - 0.5 (c1 - pi/2)^2 - |c2 - 1|, x in [-2, 2]^3, c1 in the four flush
 // yaws, c2 in {0, 1, 2}: the unique maximum f* = 0 is at x* = (0.3, -1.2, 1.7), c1 = pi/2, c2 = 1.

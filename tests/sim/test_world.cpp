@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 #include <mujoco/mujoco.h>
 
+#include "common/base/angles.hpp"
 #include "common/sim/world.hpp"
 #include "common/skills/push.hpp"
 
@@ -10,7 +11,6 @@ using namespace lsp;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 sim::SceneSpec box_scene() {
   sim::SceneSpec s;

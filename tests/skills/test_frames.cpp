@@ -7,7 +7,7 @@
 #include "common/skills/frames.hpp"
 #include "common/skills/skill.hpp"
 
-using lsp::skills::kPi;
+using lsp::kPi;
 using lsp::skills::wrap_angle;
 using lsp::tt::PointBatch;
 

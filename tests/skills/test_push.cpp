@@ -7,7 +7,7 @@
 #include "common/skills/push.hpp"
 
 using lsp::skills::ContactMode;
-using lsp::skills::kPi;
+using lsp::kPi;
 using lsp::skills::PushSkill;
 using lsp::tt::PointBatch;
 

@@ -10,7 +10,7 @@
 #include "common/skills/pivot.hpp"
 #include "common/skills/skill.hpp"
 
-using lsp::skills::kPi;
+using lsp::kPi;
 using lsp::skills::make_skill;
 using lsp::skills::Skill;
 using lsp::tt::PointBatch;

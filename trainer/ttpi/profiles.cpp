@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "common/base/text.hpp"
 #include "common/skills/registry.hpp"
 #include "common/skills/skill.hpp"
 
@@ -10,12 +11,6 @@ namespace {
 
 // The settings per (profile, skill) are the skill records' training entries (common/skills/records.cpp);
 // the measurements behind them: docs/decisions/training-profiles.md.
-
-std::string joined(const std::vector<std::string>& v) {
-  std::string s;
-  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
-  return s;
-}
 
 nlohmann::json nodes_overrides(const std::string& skill, int state_nodes, int action_nodes) {
   const auto probe = skills::make_skill(skill);
@@ -40,7 +35,7 @@ TrainingProfile make_profile(const std::string& profile, const std::string& skil
   if (entry == record.training.end()) {
     std::vector<std::string> has;
     for (const auto& [name, e] : record.training) has.push_back(name);
-    throw std::invalid_argument("skill '" + skill + "' has no '" + profile + "' training profile; it has: " + joined(has));
+    throw std::invalid_argument("skill '" + skill + "' has no '" + profile + "' training profile; it has: " + join(has));
   }
   const skills::TrainingEntry& s = entry->second;
   TrainingProfile p;

@@ -12,7 +12,6 @@
 
 namespace lsp::planner::kinematics {
 
-inline constexpr double kHalfPi = 0.5 * skills::kPi;
 
 /// Half extents of a box of full size `size` along the world axes for orientation (roll, pitch, yaw).
 inline Eigen::Vector3d half_extents(const Eigen::Vector3d& size, double roll, double pitch, double yaw) {

@@ -3,6 +3,8 @@
 #include <map>
 #include <stdexcept>
 
+#include "common/base/text.hpp"
+
 namespace lsp::planner {
 
 // One factory per kind, each in the kind's own file.
@@ -31,12 +33,6 @@ const std::vector<std::unique_ptr<OperatorModel>>& models() {
   return m;
 }
 
-std::string joined(const std::vector<std::string>& v) {
-  std::string s;
-  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
-  return s;
-}
-
 }  // namespace
 
 std::optional<OperatorModel::Problem> OperatorModel::check(const OperatorSpec&) const { return std::nullopt; }
@@ -44,7 +40,7 @@ std::optional<OperatorModel::Problem> OperatorModel::check(const OperatorSpec&) 
 const OperatorModel& operator_model(const std::string& kind) {
   for (const auto& m : models())
     if (m->kind() == kind) return *m;
-  throw std::invalid_argument("unknown kind '" + kind + "'; allowed: " + joined(operator_kinds()));
+  throw std::invalid_argument("unknown kind '" + kind + "'; allowed: " + join(operator_kinds()));
 }
 
 std::vector<std::string> operator_kinds() {
@@ -62,7 +58,7 @@ SwitchFlag switch_flag(const std::string& name) {
   static const std::map<std::string, SwitchFlag> flags{{"on_table", kOnTable}, {"clear_wall", kClearWall}, {"flush_wall", kFlushWall},
                                                        {"overhang", kOverhang}, {"reach", kReach},       {"tool_on_table", kToolOnTable}};
   const auto it = flags.find(name);
-  if (it == flags.end()) throw std::invalid_argument("unknown constraint '" + name + "'; allowed: " + joined(switch_constraint_names()));
+  if (it == flags.end()) throw std::invalid_argument("unknown constraint '" + name + "'; allowed: " + join(switch_constraint_names()));
   return it->second;
 }
 
