@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -43,14 +44,20 @@ struct OptimizersConfig {
   std::string csv, svg;
 };
 
-// The skeleton of each domain whose subgoals are optimised: the paper's multi-skill solutions (Fig. 3)
-// with the most decision variables, mixed continuous and categorical where the domain has both.
-const std::map<std::string, std::vector<std::string>>& skeletons() {
-  static const std::map<std::string, std::vector<std::string>> s = {
-      {"npm", {"push_wall", "pivot", "pull_center"}},
-      {"ppm", {"push_wall", "pivot", "pull_center", "pick_center"}},
-      {"pm", {"pick_tool", "place_toolmove", "pull_tool", "place_tool", "pick_object"}}};
-  return s;
+// The skeleton of a domain whose subgoals are optimised: its benchmarks.json's optimizers_skeleton.
+std::vector<std::string> skeleton_of(const std::filesystem::path& domain_dir) {
+  const std::filesystem::path file = domain_dir / "benchmarks.json";
+  std::ifstream in(file);
+  if (!in) throw std::runtime_error("cannot read '" + file.string() + "' (the domain's benchmark data)");
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  if (j.is_discarded() || !j.is_object() || !j.contains("optimizers_skeleton") || !j["optimizers_skeleton"].is_array())
+    throw std::runtime_error("'" + file.string() + "': expected an object with optimizers_skeleton, an array of action names");
+  std::vector<std::string> actions;
+  for (const auto& a : j["optimizers_skeleton"]) {
+    if (!a.is_string()) throw std::runtime_error("'" + file.string() + "': optimizers_skeleton: expected action names, got " + a.dump());
+    actions.push_back(a.get<std::string>());
+  }
+  return actions;
 }
 
 // Paper Table II: error mean/std, time mean/std (s); TTGO time = approximation, plus inference.
@@ -96,7 +103,7 @@ void run(const OptimizersConfig& cfg) {
   // domain -> optimizer -> per-init values
   std::map<std::string, std::map<std::string, std::vector<double>>> err, sec, approx, infer;
   for (const auto& d : domains) {
-    const auto& actions = skeletons().at(d.name);
+    const std::vector<std::string> actions = skeleton_of(cfg.domains / d.name);
     const std::string skel = bench::join_actions(actions);
     std::mt19937_64 rng(cfg.seed);
     for (int i = 0; i < cfg.inits; ++i) {

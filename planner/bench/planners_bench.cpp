@@ -183,7 +183,7 @@ void run(const PlannersConfig& cfg) {
         q.max_iterations = cfg.max_iterations;
         q.solutions = m == "stap" ? 1 : cfg.solutions;
         if (m != "lsp") q.symbolic_goal = d.task.goal;
-        q.mode = m == "stap" ? planner::PlanMode::stap : planner::PlanMode::lsp;
+        q.search = m == "stap" ? "stap" : "lsp";
         const RunOutcome o = run_one(d, library, range, q, m == "lsp" ? &executors : nullptr);
         spdlog::info("{} target {} {}: {} ({} solutions, first {:.3f} s, total {:.3f} s, error {:.4f}, reward {:.2f}) {}", d.name, i, m,
                      o.solved ? o.best : "no solution", o.solutions, o.first_s, o.elapsed_s, o.error, o.reward, o.status);

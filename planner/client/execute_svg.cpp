@@ -8,17 +8,12 @@
 #include <sstream>
 #include <vector>
 
+#include "planner/client/skill_colours.hpp"
+
 namespace lsp::planner {
 namespace {
 
 using P2 = std::array<double, 2>;
-
-const char* colour_of(const std::string& skill) {
-  static const std::map<std::string, const char*> c{
-      {"push", "#1f77b4"}, {"pivot", "#2ca02c"}, {"pull", "#ff7f0e"}, {"pick", "#9467bd"}, {"place", "#8c564b"}};
-  const auto it = c.find(skill);
-  return it == c.end() ? "#7f7f7f" : it->second;
-}
 
 // R = Rz(yaw) Ry(pitch) Rx(roll) applied to v.
 std::array<double, 3> rotate(const nlohmann::json& pose, const std::array<double, 3>& v) {
@@ -92,6 +87,9 @@ std::string points(const View& v, const std::vector<P2>& p) {
 std::string execute_svg(const nlohmann::json& r, const std::string& title) {
   const auto& sc = r.at("scene");
   const auto& samples = r.at("samples");
+  std::vector<std::string> shown;
+  for (const auto& s : samples) shown.push_back(s.at("skill").get<std::string>());
+  const SkillColours colour_of(shown);
   const auto& size = sc.at("object_size");
   const double tz = sc.at("table_z").get<double>();
   const bool wall = !sc.at("wall_y").is_null();
@@ -144,7 +142,7 @@ std::string execute_svg(const nlohmann::json& r, const std::string& title) {
     skills[skill] = true;
     if (t < next && i + 1 != samples.size()) continue;
     next = t + 0.5;
-    const char* c = colour_of(skill);
+    const std::string c = colour_of(skill);
     const double op = i == 0 ? 0.6 : 0.08;
     o << "<polygon class=\"footprint\" data-skill=\"" << skill << "\" points=\"" << points(top, silhouette(s["object"], size, 0, 1)) << "\" fill=\"" << c
       << "\" fill-opacity=\"" << op << "\" stroke=\"" << c << "\" stroke-width=\"0.8\"/>\n";
@@ -169,7 +167,7 @@ std::string execute_svg(const nlohmann::json& r, const std::string& title) {
       sp.push_back({h[side_u].get<double>(), h[2].get<double>()});
       ++j;
     }
-    const char* c = colour_of(samples[i].at("skill").get<std::string>());
+    const std::string c = colour_of(samples[i].at("skill").get<std::string>());
     o << "<polyline class=\"hand-path\" data-step=\"" << step << "\" points=\"" << points(top, tp) << "\" fill=\"none\" stroke=\"" << c
       << "\" stroke-dasharray=\"3,2\"/>\n";
     o << "<polyline class=\"hand-path\" data-step=\"" << step << "\" points=\"" << points(side, sp) << "\" fill=\"none\" stroke=\"" << c
@@ -183,8 +181,8 @@ std::string execute_svg(const nlohmann::json& r, const std::string& title) {
     const auto& ob = s["object"];
     o << "<circle class=\"disturbance\" cx=\"" << num(top.px(ob[0])) << "\" cy=\"" << num(top.py(ob[1])) << "\" r=\"4\" fill=\"red\"/>\n";
     o << "<circle class=\"disturbance\" cx=\"" << num(side.px(ob[side_u])) << "\" cy=\"" << num(side.py(ob[2])) << "\" r=\"4\" fill=\"red\"/>\n";
-    if (!marked && r.contains("push")) {
-      const auto& f = r["push"]["force"];
+    if (!marked && r.contains("disturbance")) {
+      const auto& f = r["disturbance"]["force"];
       o << "<text x=\"" << num(top.px(ob[0]) + 6) << "\" y=\"" << num(top.py(ob[1]) - 6) << "\" fill=\"red\">push (" << num(f[0]) << ", " << num(f[1])
         << ", " << num(f[2]) << ") N</text>\n";
     }

@@ -281,7 +281,7 @@ int run_execute(const ClientOptions& options, const ExecuteCommand& command, std
       } catch (const std::invalid_argument& e) {
         throw ClientFailure(exit_code::usage, e.what());
       }
-      request["push"] = {{"force", f}, {"start_s", command.push_start_s}, {"duration_s", command.push_duration_s}};
+      request["disturbance"] = {{"force", f}, {"start_s", command.push_start_s}, {"duration_s", command.push_duration_s}};
     }
     request["replan"] = command.replan;
     request["samples"] = !command.svg_path.empty() || options.json;

@@ -13,6 +13,7 @@
 
 #include "common/base/numbers.hpp"
 #include "planner/client/plan_args.hpp"
+#include "planner/client/skill_colours.hpp"
 
 namespace lsp::planner {
 
@@ -188,26 +189,13 @@ std::string escape(const std::string& s) {
   return o;
 }
 
-// One colour per skill, handed out in the (sorted) order of the skills the domain's operators run, so
-// that a skill keeps its colour in every drawing of the domain; grey for a skill the domain lacks.
-class SkillColours {
- public:
-  explicit SkillColours(const nlohmann::json& geometry) {
-    if (geometry.is_object() && geometry.contains("operators") && geometry["operators"].is_object())
-      for (const auto& [action, op] : geometry["operators"].items()) order_.push_back(skill_of(geometry, action));
-    std::sort(order_.begin(), order_.end());
-    order_.erase(std::unique(order_.begin(), order_.end()), order_.end());
-  }
-  std::string operator()(const std::string& skill) const {
-    static const char* palette[] = {"#1f77b4", "#2ca02c", "#d62728", "#9467bd", "#e07b00", "#8c564b", "#e377c2", "#17becf", "#bcbd22"};
-    const auto it = std::find(order_.begin(), order_.end(), skill);
-    if (it == order_.end()) return "#7f7f7f";
-    return palette[static_cast<std::size_t>(it - order_.begin()) % (sizeof(palette) / sizeof(palette[0]))];
-  }
-
- private:
-  std::vector<std::string> order_;
-};
+// The skills the domain's operators run, for their colours.
+std::vector<std::string> domain_skills(const nlohmann::json& geometry) {
+  std::vector<std::string> skills;
+  if (geometry.is_object() && geometry.contains("operators") && geometry["operators"].is_object())
+    for (const auto& [action, op] : geometry["operators"].items()) skills.push_back(skill_of(geometry, action));
+  return skills;
+}
 
 constexpr const char* kStartColour = "#8c8c8c";
 
@@ -297,7 +285,7 @@ constexpr double kPanelTitle = 18.0;
 std::string plan_svg(const nlohmann::json& geometry, const nlohmann::json& initial, const nlohmann::json& target,
                      const nlohmann::json& result, const std::string& title) {
   const Scene scene = read_scene(geometry);
-  const SkillColours skill_colour(geometry);
+  const SkillColours skill_colour(domain_skills(geometry));
   Config start;
   if (scene.has_tool) start.tool = std::array<double, 3>{0, 0, 0};
   start = overlay(start, initial, "initial");

@@ -6,17 +6,6 @@
 
 namespace lsp::planner {
 
-const char* to_string(SearchStatus s) {
-  switch (s) {
-    case SearchStatus::in_progress: return "in_progress";
-    case SearchStatus::solved: return "solved";
-    case SearchStatus::timeout: return "timeout";
-    case SearchStatus::iterations_exhausted: return "iterations_exhausted";
-    case SearchStatus::tree_exhausted: return "tree_exhausted";
-  }
-  return "unknown";
-}
-
 Mcts::Mcts(const pddl::Task& task, pddl::SymbolicState init, SkeletonEvaluator evaluator, MctsConfig config, std::uint64_t seed)
     : task_(&task), evaluator_(std::move(evaluator)), config_(config), rng_(seed) {
   if (!(config_.exploration >= 0)) throw std::invalid_argument("mcts.exploration: must be >= 0, got " + std::to_string(config_.exploration));
@@ -134,16 +123,6 @@ SearchStatus Mcts::step() {
     return SearchStatus::solved;
   }
   return nodes_[0].exhausted ? SearchStatus::tree_exhausted : SearchStatus::in_progress;
-}
-
-SearchStatus Mcts::run(const Termination& t) {
-  if (t.max_iterations < 1 || t.solutions < 1) throw std::invalid_argument("termination: max_iterations and solutions must be >= 1");
-  while (true) {
-    if (solved_iterations_ >= t.solutions) return SearchStatus::solved;
-    if (t.timed_out()) return SearchStatus::timeout;
-    if (iterations_ >= t.max_iterations) return SearchStatus::iterations_exhausted;
-    if (step() == SearchStatus::tree_exhausted) return solved_iterations_ > 0 ? SearchStatus::solved : SearchStatus::tree_exhausted;
-  }
 }
 
 }  // namespace lsp::planner

@@ -12,30 +12,10 @@
 #include <random>
 #include <vector>
 
+#include "planner/core/search.hpp"
 #include "planner/pddl/task.hpp"
 
 namespace lsp::planner {
-
-using Clock = std::chrono::steady_clock;
-
-/// When to stop a search: any of deadline, iteration budget, or enough solutions.
-struct Termination {
-  /// Wall-clock deadline; none = no time limit.
-  std::optional<Clock::time_point> deadline;
-  /// Maximum iterations H̃ (paper: 100); >= 1.
-  int max_iterations = 100;
-  /// Stop once this many solved iterations happened Ñs (paper: 5; they may repeat a skeleton); >= 1.
-  int solutions = 5;
-  /// Extra stop request (e.g. the client went away), polled between steps; empty = never.
-  std::function<bool()> stop;
-
-  /// The deadline passed or a stop was requested.
-  bool timed_out() const { return (deadline && Clock::now() >= *deadline) || (stop && stop()); }
-};
-
-/// Outcome of a step or of a whole search (expected outcomes are statuses, not exceptions).
-enum class SearchStatus { in_progress, solved, timeout, iterations_exhausted, tree_exhausted };
-const char* to_string(SearchStatus s);
 
 struct MctsConfig {
   /// Exploration constant C_E of UCB1 (paper: 3); >= 0.
@@ -44,11 +24,7 @@ struct MctsConfig {
   int max_length = 6;
 };
 
-/// Decides whether a skeleton (ground operator indices, in order) reaches the target; `final` is the
-/// symbolic state after it. Called at most once per distinct skeleton if the caller caches.
-using SkeletonEvaluator = std::function<bool(const std::vector<int>& ops, const pddl::SymbolicState& final)>;
-
-class Mcts {
+class Mcts final : public SkeletonSearch {
  public:
   struct Node {
     pddl::SymbolicState state;
@@ -76,15 +52,15 @@ class Mcts {
   /// prefix evaluated) until the target is reached, a dead end, or the maximum length; backpropagate.
   /// Returns solved when this iteration reached the target, tree_exhausted when nothing is left to
   /// explore, else in_progress.
-  SearchStatus step();
+  SearchStatus step() override;
   /// Steps until the termination says stop; returns the reason.
-  SearchStatus run(const Termination& termination);
+  SearchStatus run(const Termination& termination) { return run_search(*this, termination); }
 
   const std::vector<Node>& nodes() const { return nodes_; }
-  int iterations() const { return iterations_; }
-  int solved_iterations() const { return solved_iterations_; }
+  int iterations() const override { return iterations_; }
+  int solved_iterations() const override { return solved_iterations_; }
   /// Every skeleton (ground operators) of a solved iteration, in the order found (repeats included).
-  const std::vector<std::vector<int>>& solutions() const { return solutions_; }
+  const std::vector<std::vector<int>>& solutions() const override { return solutions_; }
   /// The operators from the root to node n.
   std::vector<int> skeleton(int n) const;
 

@@ -7,6 +7,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "common/base/config_fields.hpp"
 #include "common/base/text.hpp"
 #include "common/tt/cross.hpp"
 #include "common/tt/optimize.hpp"
@@ -46,19 +47,6 @@ int category_of(const Variable& v, double value) {
     if (d < bd) bd = d, best = static_cast<int>(i);
   }
   return best;
-}
-
-// Reads an optional config field with a range check.
-template <class T>
-void field(const nlohmann::json& o, const std::string& opt, const char* key, T& dst, double lo, double hi, bool lo_open = false) {
-  if (!o.contains(key)) return;
-  const auto& v = o[key];
-  if (!v.is_number()) throw std::invalid_argument(opt + "." + key + ": expected a number, got " + v.dump());
-  const double x = v.get<double>();
-  const bool ok = std::isfinite(x) && (lo_open ? x > lo : x >= lo) && x <= hi && (!std::is_integral<T>::value || x == std::floor(x));
-  if (!ok)
-    throw std::invalid_argument(outside_message(opt + "." + key, x, lo, hi, lo_open) + (std::is_integral<T>::value ? " (integer)" : ""));
-  dst = static_cast<T>(x);
 }
 
 }  // namespace
@@ -186,22 +174,53 @@ const OptimizerResult& CemRun::run(const Enough& enough) {
   return res_;
 }
 
+namespace {
+
+// Each config struct's fields, once: the registry reads options with them, the constructors check them.
+const std::vector<ConfigField<CemConfig>>& cem_fields() {
+  using F = ConfigField<CemConfig>;
+  static const std::vector<F> f = {F::integer("population", &CemConfig::population, 2, 1e7),
+                                   F::number("elite_fraction", &CemConfig::elite_fraction, 0, 1, true),
+                                   F::integer("max_iterations", &CemConfig::max_iterations, 1, 1e6),
+                                   F::number("tolerance", &CemConfig::tolerance, 0, 1e300),
+                                   F::integer("patience", &CemConfig::patience, 1, 1e6),
+                                   F::number("min_std_fraction", &CemConfig::min_std_fraction, 0, 0.999),
+                                   F::integer("converge_population", &CemConfig::converge_population, 0, 1e7),
+                                   F::boolean("converge_keep_elites", &CemConfig::converge_keep_elites)};
+  return f;
+}
+
+const std::vector<ConfigField<ShootingConfig>>& shooting_fields() {
+  using F = ConfigField<ShootingConfig>;
+  static const std::vector<F> f = {F::integer("samples", &ShootingConfig::samples, 1, 1e9), F::integer("batch", &ShootingConfig::batch, 1, 1e7)};
+  return f;
+}
+
+const std::vector<ConfigField<TtgoConfig>>& ttgo_fields() {
+  using F = ConfigField<TtgoConfig>;
+  static const std::vector<F> f = {F::integer("nodes", &TtgoConfig::nodes, 2, 1e4),
+                                   F::integer("rmax", &TtgoConfig::rmax, 1, 1e4),
+                                   F::number("eps", &TtgoConfig::eps, 0, 1, true),
+                                   F::integer("max_sweeps", &TtgoConfig::max_sweeps, 1, 1e4),
+                                   F::integer("top_k", &TtgoConfig::top_k, 1, 1e6),
+                                   F::integer("samples", &TtgoConfig::samples, 0, 1e7),
+                                   F::number("alpha", &TtgoConfig::alpha, 0, 1, false, true),
+                                   F::integer("refine_iterations", &TtgoConfig::refine_iterations, 0, 1e6),
+                                   F::integer("refine_population", &TtgoConfig::refine_population, 2, 1e7)};
+  return f;
+}
+
+}  // namespace
+
 CemMd::CemMd(CemConfig config) : config_(config) {
-  if (config_.population < 2) throw std::invalid_argument("cem-md.population: must be >= 2, got " + std::to_string(config_.population));
-  if (!(config_.elite_fraction > 0 && config_.elite_fraction <= 1))
-    throw std::invalid_argument("cem-md.elite_fraction: must be in (0, 1], got " + std::to_string(config_.elite_fraction));
-  if (config_.max_iterations < 1) throw std::invalid_argument("cem-md.max_iterations: must be >= 1");
-  if (config_.patience < 1) throw std::invalid_argument("cem-md.patience: must be >= 1");
-  if (config_.converge_population < 0 || config_.converge_population > config_.population)
-    throw std::invalid_argument("cem-md.converge_population: " + std::to_string(config_.converge_population) + " is outside [0, " +
-                                std::to_string(config_.population) + "] (the population)");
+  check_fields(cem_fields(), config_, "cem-md");
+  if (config_.converge_population > config_.population)
+    throw std::invalid_argument(outside_message("cem-md.converge_population", config_.converge_population, 0, config_.population) + " (the population)");
 }
 
 OptimizerResult CemMd::optimize(BatchObjective& f, std::uint64_t seed) const { return CemRun(f, config_, std::mt19937_64(seed)).run(); }
 
-RandomShooting::RandomShooting(ShootingConfig config) : config_(config) {
-  if (config_.samples < 1 || config_.batch < 1) throw std::invalid_argument("shooting.samples and shooting.batch must be >= 1");
-}
+RandomShooting::RandomShooting(ShootingConfig config) : config_(config) { check_fields(shooting_fields(), config_, "shooting"); }
 
 OptimizerResult RandomShooting::optimize(BatchObjective& f, std::uint64_t seed) const {
   const auto t0 = Clock::now();
@@ -226,11 +245,7 @@ OptimizerResult RandomShooting::optimize(BatchObjective& f, std::uint64_t seed) 
   return res;
 }
 
-Ttgo::Ttgo(TtgoConfig config) : config_(config) {
-  if (config_.nodes < 2) throw std::invalid_argument("ttgo.nodes: must be >= 2");
-  if (!(config_.alpha >= 0 && config_.alpha < 1)) throw std::invalid_argument("ttgo.alpha: must be in [0, 1)");
-  if (config_.top_k < 1 || config_.samples < 0) throw std::invalid_argument("ttgo.top_k must be >= 1 and ttgo.samples >= 0");
-}
+Ttgo::Ttgo(TtgoConfig config) : config_(config) { check_fields(ttgo_fields(), config_, "ttgo"); }
 
 OptimizerResult Ttgo::optimize(BatchObjective& f, std::uint64_t seed) const {
   const auto t0 = Clock::now();
@@ -365,42 +380,14 @@ struct Entry {
 
 const std::vector<Entry>& registry() {
   static const std::vector<Entry> entries = {
-      {"cem-md",
-       [](const nlohmann::json& o, const std::string& name) -> std::unique_ptr<Optimizer> {
-         CemConfig c;
-         field(o, name, "population", c.population, 2, 1e7);
-         field(o, name, "elite_fraction", c.elite_fraction, 0, 1, true);
-         field(o, name, "max_iterations", c.max_iterations, 1, 1e6);
-         field(o, name, "tolerance", c.tolerance, 0, 1e300);
-         field(o, name, "patience", c.patience, 1, 1e6);
-         field(o, name, "min_std_fraction", c.min_std_fraction, 0, 0.999);
-         field(o, name, "converge_population", c.converge_population, 0, c.population);
-         if (o.contains("converge_keep_elites")) {
-           if (!o["converge_keep_elites"].is_boolean())
-             throw std::invalid_argument(name + ".converge_keep_elites: expected true or false, got " + o["converge_keep_elites"].dump());
-           c.converge_keep_elites = o["converge_keep_elites"].get<bool>();
-         }
-         return std::make_unique<CemMd>(c);
+      {"cem-md", [](const nlohmann::json& o, const std::string& name) -> std::unique_ptr<Optimizer> {
+         return std::make_unique<CemMd>(read_fields(cem_fields(), o, name, CemConfig{}));
        }},
-      {"shooting",
-       [](const nlohmann::json& o, const std::string& name) -> std::unique_ptr<Optimizer> {
-         ShootingConfig c;
-         field(o, name, "samples", c.samples, 1, 1e9);
-         field(o, name, "batch", c.batch, 1, 1e7);
-         return std::make_unique<RandomShooting>(c);
+      {"shooting", [](const nlohmann::json& o, const std::string& name) -> std::unique_ptr<Optimizer> {
+         return std::make_unique<RandomShooting>(read_fields(shooting_fields(), o, name, ShootingConfig{}));
        }},
       {"ttgo", [](const nlohmann::json& o, const std::string& name) -> std::unique_ptr<Optimizer> {
-         TtgoConfig c;
-         field(o, name, "nodes", c.nodes, 2, 1e4);
-         field(o, name, "rmax", c.rmax, 1, 1e4);
-         field(o, name, "eps", c.eps, 0, 1, true);
-         field(o, name, "max_sweeps", c.max_sweeps, 1, 1e4);
-         field(o, name, "top_k", c.top_k, 1, 1e6);
-         field(o, name, "samples", c.samples, 0, 1e7);
-         field(o, name, "alpha", c.alpha, 0, 0.999999);
-         field(o, name, "refine_iterations", c.refine_iterations, 0, 1e6);
-         field(o, name, "refine_population", c.refine_population, 2, 1e7);
-         return std::make_unique<Ttgo>(c);
+         return std::make_unique<Ttgo>(read_fields(ttgo_fields(), o, name, TtgoConfig{}));
        }}};
   return entries;
 }

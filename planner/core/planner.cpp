@@ -1,7 +1,6 @@
 #include "planner/core/planner.hpp"
 
 #include <algorithm>
-#include <deque>
 #include <map>
 #include <random>
 #include <set>
@@ -14,6 +13,7 @@
 
 #include "common/base/text.hpp"
 #include "planner/core/optimizer.hpp"
+#include "planner/core/search_registry.hpp"
 
 namespace lsp::planner {
 namespace {
@@ -192,8 +192,10 @@ void sort_solutions(std::vector<Solution>& v) {
   std::stable_sort(v.begin(), v.end(), [](const Solution& a, const Solution& b) { return a.evaluation.objective > b.evaluation.objective; });
 }
 
-PlanResult plan_lsp(const PlanningDomain& d, const PlanQuery& q, const PlannerConfig& c, SkeletonCache& cache, Clock::time_point t0,
-                    double cpu0, const Termination& term) {
+// One search over skeletons (the query's registry entry), each reaching skeleton optimised once and,
+// after the search, resumed to convergence in the order found.
+PlanResult run_planner(const PlanningDomain& d, const PlanQuery& q, const PlannerConfig& c, const SearchEntry& entry, SkeletonCache& cache,
+                       Clock::time_point t0, double cpu0, const Termination& term) {
   PlanResult res;
   SkeletonEvaluator eval = [&](const std::vector<int>& ops, const pddl::SymbolicState& s) {
     if (term.timed_out()) return false;  // not cached: out of time, nothing learned
@@ -206,70 +208,11 @@ PlanResult plan_lsp(const PlanningDomain& d, const PlanQuery& q, const PlannerCo
     if (reached) cache.announce(ops);
     return reached;
   };
-  Mcts mcts(d.task, q.symbolic_init, eval, c.mcts, q.seed);
-  const SearchStatus st = mcts.run(term);
-  res.stats.status = to_string(st);
-  res.stats.iterations = mcts.iterations();
-  for (const auto& ops : mcts.solutions()) add_distinct(res.solutions, cache.finish(ops, term));
-  return res;
-}
-
-PlanResult plan_stap(const PlanningDomain& d, const PlanQuery& q, const PlannerConfig& c, SkeletonCache& cache, Clock::time_point t0,
-                     double cpu0, const Termination& term) {
-  PlanResult res;
-  if (!q.symbolic_goal) throw std::invalid_argument("symbolic_goal: the STAP baseline needs a symbolic goal");
-  // Breadth-first over symbolic states (duplicates pruned), operators in index order: skeletons reaching
-  // the goal come out shortest first, deterministically.
-  struct Item {
-    pddl::SymbolicState s;
-    std::vector<int> ops;
-  };
-  std::deque<Item> open;
-  std::set<std::vector<std::uint64_t>> seen;
-  open.push_back({q.symbolic_init, {}});
-  seen.insert(q.symbolic_init.words());
-  int tried = 0;
-  int found = 0;
-  res.stats.status = "no_skeleton";
-  while (!open.empty()) {
-    if (term.timed_out()) {
-      res.stats.status = "timeout";
-      break;
-    }
-    Item it = std::move(open.front());
-    open.pop_front();
-    if (!it.ops.empty() && pddl::satisfies(it.s, *q.symbolic_goal)) {
-      ++tried;
-      const CacheEntry& e = cache.get(it.ops);
-      if (e.reached) {
-        if (res.stats.first_solution_ms < 0) {
-          res.stats.first_solution_ms = ms_since(t0);
-          res.stats.first_solution_cpu_ms = thread_cpu_ms() - cpu0;
-        }
-        cache.announce(it.ops);
-        add_distinct(res.solutions, cache.finish(it.ops, term));
-        if (++found >= term.solutions) {
-          res.stats.status = "solved";
-          break;
-        }
-      }
-      if (tried >= term.max_iterations) {
-        res.stats.status = found ? "solved" : "iterations_exhausted";
-        break;
-      }
-      continue;  // a goal state is not extended
-    }
-    if (static_cast<int>(it.ops.size()) >= c.mcts.max_length) continue;
-    for (int op : d.task.applicable_operators(it.s)) {
-      pddl::SymbolicState n = pddl::succ(it.s, d.task.operators[op]);
-      if (!seen.insert(n.words()).second) continue;
-      std::vector<int> ops = it.ops;
-      ops.push_back(op);
-      open.push_back({std::move(n), std::move(ops)});
-    }
-  }
-  if (open.empty() && res.stats.status == "no_skeleton" && found) res.stats.status = "solved";
-  res.stats.iterations = tried;
+  const SearchSetup setup{d.task, q.symbolic_init, q.symbolic_goal ? &*q.symbolic_goal : nullptr, eval, c.mcts, q.seed};
+  const std::unique_ptr<SkeletonSearch> search = entry.make(setup);
+  res.stats.status = to_string(run_search(*search, term));
+  res.stats.iterations = search->iterations();
+  for (const auto& ops : search->solutions()) add_distinct(res.solutions, cache.finish(ops, term));
   return res;
 }
 
@@ -328,9 +271,11 @@ PlanResult plan(const PlanningDomain& domain, const SkillLibrary& library, const
   if (q.deadline_ms) term.deadline = t0 + std::chrono::microseconds(static_cast<long long>(*q.deadline_ms * 1e3));
   ObjectiveConfig oc;
   oc.lambda = q.lambda;
-  if (q.mode == PlanMode::stap) oc.path_cost = ObjectiveConfig::PathCost::euclidean;
+  const SearchEntry& entry = search_entry(q.search);
+  if (entry.needs_symbolic_goal && !q.symbolic_goal) throw std::invalid_argument("symbolic_goal: the " + q.search + " search needs a symbolic goal");
+  oc.path_cost = entry.path_cost;
   SkeletonCache cache(domain, library, q, config, oc, t0);
-  PlanResult res = q.mode == PlanMode::stap ? plan_stap(domain, q, config, cache, t0, cpu0, term) : plan_lsp(domain, q, config, cache, t0, cpu0, term);
+  PlanResult res = run_planner(domain, q, config, entry, cache, t0, cpu0, term);
   sort_solutions(res.solutions);
   res.stats.optimizer_calls = cache.calls();
   res.stats.screened = cache.screened();

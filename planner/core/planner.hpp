@@ -54,16 +54,15 @@ std::vector<std::string> required_skills(const DomainGeometry& geometry);
 /// store::StoreError naming the file and the problem.
 SkillLibrary load_skill_library(const std::filesystem::path& dir, const std::vector<std::string>& skills);
 
-/// The search modes: LSP (no symbolic goal needed; with one, a rollout must also satisfy it) and STAP.
-enum class PlanMode { lsp, stap };
-
 /// A validated planning query (see request.hpp for its JSON form).
 struct PlanQuery {
   Eigen::VectorXd initial;
   Target target;
   pddl::SymbolicState symbolic_init;
   std::optional<pddl::Goal> symbolic_goal;
-  PlanMode mode = PlanMode::lsp;
+  /// The skeleton search, a name of search_names() (search_registry.hpp): "lsp" (MCTS; no symbolic
+  /// goal needed, with one a skeleton must also satisfy it) or "stap" (needs one).
+  std::string search = "lsp";
   /// Ñs: stop after this many solved iterations (LSP) / feasible skeletons (STAP); [1, 100].
   int solutions = 5;
   /// H̃: MCTS iterations (LSP) or skeletons tried (STAP); [1, 1e6].

@@ -6,6 +6,7 @@
 
 #include "common/base/text.hpp"
 #include "planner/core/optimizer.hpp"
+#include "planner/core/search_registry.hpp"
 #include "planner/pddl/parse_error.hpp"
 
 namespace lsp::planner {
@@ -144,13 +145,18 @@ ParsedRequest parse_plan_request(const nlohmann::json& j, const std::map<std::st
       throw RequestError("symbolic_goal", e.what());
     }
   }
-  q.mode = q.symbolic_goal ? PlanMode::stap : PlanMode::lsp;
+  // Without "mode", a request with a symbolic goal is the STAP-style baseline's, one without LSP's.
+  q.search = q.symbolic_goal ? "stap" : "lsp";
   if (j.contains("mode")) {
     const auto& m = j["mode"];
-    if (!m.is_string() || (m != "lsp" && m != "stap")) throw RequestError("mode", "expected \"lsp\" or \"stap\", got " + m.dump());
-    q.mode = m == "stap" ? PlanMode::stap : PlanMode::lsp;
-    if (q.mode == PlanMode::stap && !q.symbolic_goal) throw RequestError("symbolic_goal", "mode stap needs a symbolic goal");
+    if (!m.is_string()) throw RequestError("mode", "expected one of " + join(search_names()) + ", got " + m.dump());
+    const auto& names = search_names();
+    if (std::find(names.begin(), names.end(), m.get<std::string>()) == names.end())
+      throw RequestError("mode", "unknown " + m.dump() + "; allowed: " + join(names));
+    q.search = m.get<std::string>();
   }
+  if (search_entry(q.search).needs_symbolic_goal && !q.symbolic_goal)
+    throw RequestError("symbolic_goal", "mode " + q.search + " needs a symbolic goal");
   if (j.contains("solutions")) q.solutions = static_cast<int>(integer(j["solutions"], "solutions", 1, 100));
   if (j.contains("max_iterations")) q.max_iterations = static_cast<int>(integer(j["max_iterations"], "max_iterations", 1, 1000000));
   if (j.contains("seed")) {

@@ -78,7 +78,7 @@ nlohmann::json execution_to_json(const ExecutionResult& r, const DomainGeometry&
 nlohmann::json serve_execute(const PlanService& service, const nlohmann::json& params, const std::function<bool()>& stop,
                              double remaining_ms) {
   if (!params.is_object()) throw RequestError("params", "expected a JSON object");
-  static const std::set<std::string> own{"solution", "friction_scale", "mass_scale",  "observation_noise", "push",
+  static const std::set<std::string> own{"solution", "friction_scale", "mass_scale",  "observation_noise", "disturbance",
                                          "perturbation_seed", "replan", "horizon_s", "samples"};
   nlohmann::json plan_part = nlohmann::json::object();
   for (const auto& [k, v] : params.items())
@@ -96,17 +96,17 @@ nlohmann::json serve_execute(const PlanService& service, const nlohmann::json& p
   if (params.contains("observation_noise")) p.observation_noise = number(params["observation_noise"], "observation_noise", 0, 0.1);
   if (params.contains("perturbation_seed"))
     p.seed = static_cast<std::uint64_t>(number(params["perturbation_seed"], "perturbation_seed", 0, 9.0e15));
-  if (params.contains("push")) {
-    const auto& q = params["push"];
-    if (!q.is_object()) throw RequestError("push", "expected {force: [fx, fy, fz], start_s, duration_s}");
+  if (params.contains("disturbance")) {
+    const auto& q = params["disturbance"];
+    if (!q.is_object()) throw RequestError("disturbance", "expected {force: [fx, fy, fz], start_s, duration_s}");
     for (const auto& [k, v] : q.items())
-      if (k != "force" && k != "start_s" && k != "duration_s") throw RequestError("push." + k, "unknown field; allowed: force, start_s, duration_s");
+      if (k != "force" && k != "start_s" && k != "duration_s") throw RequestError("disturbance." + k, "unknown field; allowed: force, start_s, duration_s");
     if (!q.contains("force") || !q["force"].is_array() || q["force"].size() != 3)
-      throw RequestError("push.force", "expected an array of 3 numbers (N)");
-    for (int i = 0; i < 3; ++i) p.push_force_n(i) = number(q["force"][i], "push.force[" + std::to_string(i) + "]", -100, 100);
-    if (p.push_force_n.norm() > 100) throw RequestError("push.force", "|f| = " + std::to_string(p.push_force_n.norm()) + " N is above 100 N");
-    p.push_start_s = q.contains("start_s") ? number(q["start_s"], "push.start_s", 0, 1e4) : 0.0;
-    p.push_duration_s = q.contains("duration_s") ? number(q["duration_s"], "push.duration_s", 0, 60) : 0.5;
+      throw RequestError("disturbance.force", "expected an array of 3 numbers (N)");
+    for (int i = 0; i < 3; ++i) p.push_force_n(i) = number(q["force"][i], "disturbance.force[" + std::to_string(i) + "]", -100, 100);
+    if (p.push_force_n.norm() > 100) throw RequestError("disturbance.force", "|f| = " + std::to_string(p.push_force_n.norm()) + " N is above 100 N");
+    p.push_start_s = q.contains("start_s") ? number(q["start_s"], "disturbance.start_s", 0, 1e4) : 0.0;
+    p.push_duration_s = q.contains("duration_s") ? number(q["duration_s"], "disturbance.duration_s", 0, 60) : 0.5;
   }
   if (params.contains("replan")) ec.max_replans = static_cast<int>(number(params["replan"], "replan", 0, 20));
   if (params.contains("horizon_s")) ec.horizon_s = number(params["horizon_s"], "horizon_s", 0, 600, true);
@@ -136,7 +136,7 @@ nlohmann::json serve_execute(const PlanService& service, const nlohmann::json& p
   out["target"] = configuration_to_json(r.query.target.value, domain.geometry);
   out["target_scored"] = r.query.target.scored;
   if (p.push_start_s >= 0 && p.push_force_n.norm() > 0)
-    out["push"] = {{"force", {p.push_force_n(0), p.push_force_n(1), p.push_force_n(2)}}, {"start_s", p.push_start_s}, {"duration_s", p.push_duration_s}};
+    out["disturbance"] = {{"force", {p.push_force_n(0), p.push_force_n(1), p.push_force_n(2)}}, {"start_s", p.push_start_s}, {"duration_s", p.push_duration_s}};
   return out;
 }
 

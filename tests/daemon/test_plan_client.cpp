@@ -503,7 +503,7 @@ TEST_CASE("lsp-plan plan and verify against a real daemon with a tiny trained st
   std::vector<std::string> bad = exec;
   bad.insert(bad.end(), {"--push-force", "1e9,0,0"});
   CHECK(lsp_plan(bad, &out, &err) == 1);
-  CHECK_THAT(err, Contains("push.force"));
+  CHECK_THAT(err, Contains("disturbance.force"));
   bad = exec;
   bad.insert(bad.end(), {"--friction-scale", "-1"});
   CHECK(lsp_plan(bad, &out, &err) == 1);

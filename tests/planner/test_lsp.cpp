@@ -83,7 +83,7 @@ TEST_CASE("STAP needs the symbolic goal and finds a feasible but not better solu
   std::mt19937_64 rng(21);
   const Target t = test::random_target(d.geometry, rng);
   PlanQuery q = query_for(d, t, 1);
-  q.mode = PlanMode::stap;
+  q.search = "stap";
   REQUIRE_THROWS_WITH(plan(d, lib, q), Catch::Contains("symbolic_goal"));
   q.symbolic_goal = d.task.goal;
   const PlanResult stap = plan(d, lib, q);

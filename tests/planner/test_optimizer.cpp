@@ -118,7 +118,17 @@ TEST_CASE("optimiser options are validated with the field named", "[optimizer]")
   REQUIRE_THROWS_WITH(make_optimizer("annealing"), Catch::Contains("unknown 'annealing'") && Catch::Contains("cem-md, shooting, ttgo"));
   REQUIRE_THROWS_WITH(make_optimizer("cem-md", {{"population", 1}}), Catch::Contains("cem-md.population"));
   REQUIRE_THROWS_WITH(make_optimizer("cem-md", {{"elite_fraction", 1.5}}), Catch::Contains("cem-md.elite_fraction"));
-  REQUIRE_THROWS_WITH(make_optimizer("ttgo", {{"alpha", 1.0}}), Catch::Contains("ttgo.alpha"));
+  REQUIRE_THROWS_WITH(make_optimizer("ttgo", {{"alpha", 1.0}}), Catch::Contains("ttgo.alpha: 1 is outside [0, 1)"));
+  // One field list per config: the parser and the constructor refuse the same values in the same words.
+  REQUIRE_THROWS_WITH(make_optimizer("cem-md", {{"population", 1}}), "cem-md.population: 1 is outside [2, 10000000]");
+  CemConfig c;
+  c.population = 1;
+  REQUIRE_THROWS_WITH(CemMd(c), "cem-md.population: 1 is outside [2, 10000000]");
+  REQUIRE_THROWS_WITH(make_optimizer("cem-md", {{"population", 10.5}}), Catch::Contains("cem-md.population: 10.5 is not a whole number"));
+  REQUIRE_THROWS_WITH(make_optimizer("cem-md", {{"converge_keep_elites", 1}}), Catch::Contains("expected true or false"));
+  REQUIRE_THROWS_WITH(make_optimizer("cem-md", {{"converge_population", 2000}}), Catch::Contains("cem-md.converge_population: 2000 is outside [0, 1000]"));
+  REQUIRE_THROWS_WITH(make_optimizer("shooting", {{"population", 10}}), Catch::Contains("unknown 'population'") && Catch::Contains("samples, batch"));
+  REQUIRE_NOTHROW(make_optimizer("cem-md", {{"population", 50}, {"converge_population", 20}, {"converge_keep_elites", true}}));
 }
 
 TEST_CASE("A CEM run paused and resumed gives exactly the uninterrupted run", "[optimizer]") {

@@ -32,7 +32,7 @@ TEST_CASE("a valid request is converted with defaults", "[request]") {
   REQUIRE(r.domain->name == "npm");
   CHECK(r.query.initial == r.domain->geometry.initial);
   CHECK(r.query.target.scored == std::vector<int>{kOx, kOy, kOz, kOroll, kOpitch, kOyaw});
-  CHECK(r.query.mode == PlanMode::lsp);
+  CHECK(r.query.search == "lsp");
   CHECK(r.query.solutions == 5);
   CHECK(r.query.max_iterations == 100);
   CHECK(r.query.lambda == 100.0);
@@ -46,7 +46,7 @@ TEST_CASE("a valid request is converted with defaults", "[request]") {
   j["symbolic_goal"] = {"(AfterFlip o)", "(not (AtWall o))"};
   const ParsedRequest s = parse_plan_request(j, domains());
   CHECK(s.query.target.scored == std::vector<int>{kOx, kOy, kOyaw});
-  CHECK(s.query.mode == PlanMode::stap);
+  CHECK(s.query.search == "stap");
   REQUIRE(s.query.symbolic_goal);
 }
 
@@ -100,6 +100,9 @@ TEST_CASE("invalid requests name the offending field", "[request]") {
   j = npm_request();
   j["mode"] = "stap";
   bad(j, "symbolic_goal", "needs a symbolic goal");
+  j = npm_request();
+  j["mode"] = "astar";  // the allowed names come from the search registry
+  bad(j, "mode", "allowed: lsp, stap");
   j = npm_request();
   j["converge"] = "no";
   bad(j, "converge", "true or false");

@@ -16,6 +16,7 @@ from .errors import DaemonNotRunning, ProtocolError, error_from_reply
 from .types import (
     Configuration,
     DomainInfo,
+    ExecuteResult,
     Pose,
     PlanResult,
     Progress,
@@ -219,6 +220,28 @@ class Client:
                  "disturbance_m": disturbance_m, "seed": seed}
         p.update({k: v for k, v in named.items() if v is not None})
         return VerifyResult.from_json(self.call("verify", p))
+
+    def execute(self, domain: str, target: ConfigurationLike, *, solution: int = 1, initial: Optional[ConfigurationLike] = None,
+                friction_scale: Optional[float] = None, mass_scale: Optional[float] = None, observation_noise: Optional[float] = None,
+                disturbance_force: Optional[Sequence[float]] = None, disturbance_start_s: float = 1.0, disturbance_duration_s: float = 0.5,
+                perturbation_seed: Optional[int] = None, replan: Optional[int] = None, horizon_s: Optional[float] = None,
+                samples: bool = True, **plan_options: Any) -> ExecuteResult:
+        """Plans (as plan() with plan_options: solutions, seed, max_iterations, deadline_ms, ...) and runs
+        solution number `solution` (1 = best) closed-loop in the daemon's MuJoCo scene. Model mismatch:
+        friction_scale and mass_scale (factors); observation_noise (std, skill units); an external force
+        disturbance_force = (fx, fy, fz) N on the object from disturbance_start_s for disturbance_duration_s;
+        replan: replans allowed when the world is off the plan after a step; horizon_s: time limit of a step."""
+        p = self.plan_params(domain, target, initial=initial, **plan_options)
+        named = {"solution": solution, "friction_scale": friction_scale, "mass_scale": mass_scale,
+                 "observation_noise": observation_noise, "perturbation_seed": perturbation_seed, "replan": replan,
+                 "horizon_s": horizon_s, "samples": samples}
+        p.update({k: v for k, v in named.items() if v is not None})
+        if disturbance_force is not None:
+            force = [float(f) for f in disturbance_force]
+            if len(force) != 3:
+                raise ValueError(f"disturbance_force: expected (fx, fy, fz) in N, got {disturbance_force!r}")
+            p["disturbance"] = {"force": force, "start_s": disturbance_start_s, "duration_s": disturbance_duration_s}
+        return ExecuteResult.from_json(self.call("execute", p))
 
     def skills(self, name: Optional[str] = None) -> List[SkillInfo]:
         """The loaded skill models (or the one named)."""

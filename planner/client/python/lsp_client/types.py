@@ -315,6 +315,57 @@ class VerifyResult:
 
 
 @dataclass(frozen=True)
+class ExecutedStep:
+    """One plan step run closed-loop in MuJoCo: the action, its skill, whether it ended at its subgoal,
+    the residual (skill units), its simulated duration (s) and how far the world was off the plan after it."""
+
+    action: str
+    skill: str
+    success: bool
+    residual: float
+    duration_s: float
+    off_plan: float
+
+
+@dataclass(frozen=True)
+class Replan:
+    """A replan during execution: after which step, how far off the plan the world was, the new actions."""
+
+    after_step: int
+    off_plan: float
+    actions: List[str]
+
+
+@dataclass(frozen=True)
+class ExecuteResult:
+    """The `execute` reply: the plan executed in the physics engine (its steps, replans, the executed
+    final error and whether the target was reached, simulated seconds and wall milliseconds), the
+    plan it started from, and trajectory samples of object and hand (raw["samples"]) unless turned off."""
+
+    steps: List[ExecutedStep]
+    replans: List[Replan]
+    final_error: float
+    success: bool
+    failure: str
+    sim_s: float
+    wall_ms: float
+    plan: Optional[Solution]
+    raw: Dict[str, Any] = field(repr=False, compare=False)
+
+    @classmethod
+    def from_json(cls, value: Any) -> "ExecuteResult":
+        try:
+            steps = [ExecutedStep(str(s["action"]), str(s["skill"]), bool(s["success"]), float(s["residual"]), float(s["duration_s"]),
+                                  float(s["off_plan"])) for s in value["steps"]]
+            replans = [Replan(int(p["after_step"]), float(p["off_plan"]), [str(a) for a in p["actions"]]) for p in value["replans"]]
+            plan = Solution.from_json(value["plan"], "plan") if isinstance(value.get("plan"), dict) else None
+            return cls(steps, replans, float(value["final_error"]), bool(value["success"]), str(value.get("failure", "")),
+                       float(value["sim_s"]), float(value["wall_ms"]), plan, value)
+        except (KeyError, TypeError, ValueError) as e:
+            raise ProtocolError(f"execute: malformed result ({e!r})") from e
+
+
+@dataclass(frozen=True)
 class SkillInfo:
     """A loaded skill model: name, file, the trainer's metadata and its tensors (dims, ranks, axes)."""
 

@@ -132,6 +132,24 @@ def test_verify(client: Client) -> None:
     assert e.value.field == "steps"
 
 
+def test_execute_in_physics(client: Client) -> None:
+    # The tiny store's policies need not reach the target in MuJoCo: this checks the round trip (the
+    # plan executed, step by step, against the plan the daemon made) and the errors, not success.
+    r = client.execute("npm", NPM_TARGET, solutions=1, seed=1, horizon_s=2.0, replan=0, friction_scale=0.7,
+                       disturbance_force=(0.0, 2.0, 0.0), disturbance_start_s=0.5, disturbance_duration_s=0.2, perturbation_seed=3)
+    assert r.plan is not None and r.steps
+    assert [s.action for s in r.steps] == r.plan.actions[:len(r.steps)]
+    assert r.final_error >= 0 and r.sim_s > 0 and r.wall_ms > 0 and r.replans == []
+    assert r.raw["disturbance"]["force"] == [0.0, 2.0, 0.0]
+    samples = r.raw["samples"]
+    assert samples and all(a["t"] <= b["t"] for a, b in zip(samples, samples[1:]))
+    with pytest.raises(InvalidParams) as e:
+        client.execute("npm", NPM_TARGET, solutions=1, seed=1, friction_scale=-1.0)
+    assert e.value.field == "friction_scale"
+    with pytest.raises(ValueError, match="disturbance_force"):
+        client.execute("npm", NPM_TARGET, disturbance_force=(1.0, 2.0))
+
+
 def test_reload(client: Client) -> None:
     before = client.status().raw["reloads"]["ok"]
     r = client.reload()
