@@ -94,8 +94,8 @@ Task ground(const Domain& domain, const Problem& problem, const GroundingOptions
 /// Loads `<dir>/domain.pddl` and `<dir>/problem.pddl` and grounds them.
 Task load_task(const std::filesystem::path& dir, const GroundingOptions& options = {});
 
-/// The skill policy an operator runs: its action name up to the first '_' ("place_toolmove" -> "place",
-/// "pivot" -> "pivot"), the paper's naming convention for Table IV.
+/// The skill policy an operator runs: its action name up to the first '_' (place_toolmove runs place,
+/// pivot runs pivot), the paper's naming convention for Table IV.
 std::string skill_of(std::string_view action_name);
 
 /// Names of the subdirectories of `root` holding both domain.pddl and problem.pddl, sorted (e.g.
