@@ -8,6 +8,10 @@
 namespace lsp::sim {
 namespace {
 
+// Finger opening below which the pads count as closed (a pusher), m: far below the thinnest thing
+// they grip (the hook's 0.02 m handle gives 0.01 per finger).
+constexpr double kClosedOpening = 1e-3;
+
 std::string range_error(const char* field, double v, const char* range) {
   return std::string(field) + ": " + std::to_string(v) + " is outside " + range;
 }
@@ -39,6 +43,7 @@ Observation Executor::truth() const {
   Observation o;
   o.object = world_.object_pose();
   o.tool = world_.tool_pose();
+  o.tool6 = world_.tool_pose6();
   o.hand = world_.hand();
   return o;
 }
@@ -48,8 +53,10 @@ Observation Executor::observe() {
   if (pert_.observation_noise > 0) {
     const double s = pert_.observation_noise;
     for (int i = 0; i < 6; ++i) o.object(i) += s * normal_(rng_);
-    if (world_.spec().has_tool)
+    if (world_.spec().has_tool) {
       for (int i = 0; i < 3; ++i) o.tool(i) += s * normal_(rng_);
+      o.tool6(0) = o.tool(0), o.tool6(1) = o.tool(1), o.tool6(5) = o.tool(2);
+    }
   }
   return o;
 }
@@ -127,12 +134,29 @@ bool Executor::transfer(const HandPose& target, double opening, bool grasp) {
   if (opening >= 0 && (world_.pads_touch_object() || world_.pads_touch_hook()) && world_.finger_opening() < opening) {
     if (!grip(ph.finger_open_m, 0.3)) return false;
   }
-  // Safe height: above the object and hook tops by the clearance, and not below either end.
-  const skills::Pose6 o = world_.object_pose();
-  const double top = o(2) + 0.5 * (skills::rotation_rpy(o(3), o(4), o(5)).cwiseAbs() * sp.object_size)(2);
-  double safe = std::max({now.position(2), target.position(2), top + ph.clearance_m});
-  if (sp.has_tool) safe = std::max(safe, sp.table_z + sp.hook_height + ph.clearance_m);
+  // Safe height: what the hand carries (the object or the hook between its pads) clears what it does
+  // not carry (the object, the hook, the table) by the clearance; never below either end of the move.
+  // Holding: the pads stay apart on something they touch (closed pads touching a face only push it).
+  const bool closed = world_.finger_opening() < kClosedOpening;
+  const bool holds_object = opening < 0 && !closed && world_.pads_touch_object();
+  const bool holds_hook = opening < 0 && !closed && world_.pads_touch_hook();
+  double below = 0.0;  // how far the carried body reaches below the hand
+  if (holds_object) below = std::max(below, now.position(2) - world_.object_z_extent()(0));
+  if (holds_hook) below = std::max(below, now.position(2) - world_.hook_z_extent()(0));
+  double obstacle = sp.table_z;
+  if (!holds_object) obstacle = std::max(obstacle, world_.object_z_extent()(1));
+  if (sp.has_tool && !holds_hook) obstacle = std::max(obstacle, world_.hook_z_extent()(1));
+  double safe = std::max({now.position(2), target.position(2), obstacle + ph.clearance_m + below});
   HandPose up = now;
+  if (closed && world_.pads_touch_object()) {
+    // Back off the face first: lifting a pad pressed on it would drag the face up by friction.
+    const skills::Pose6 o = world_.object_pose();
+    Eigen::Vector2d away = now.position.head<2>() - o.head<2>();
+    if (away.norm() > 1e-9) {
+      up.position.head<2>() += ph.backoff_m * away.normalized();
+      if (!move_straight(up, ph.transfer_speed)) return false;
+    }
+  }
   up.position(2) = safe;
   if (!move_straight(up, ph.transfer_speed)) return false;
   if (opening >= 0) world_.command_gripper(opening);

@@ -17,6 +17,7 @@ struct Entry {
 const Entry kEntries[] = {
     {"timestep", "s", 1e-4, 0.01, &PhysicsSpec::timestep_s},
     {"control_period", "s", 1e-3, 0.1, &PhysicsSpec::control_period_s},
+    {"noslip_iterations", "1", 0.0, 100.0, &PhysicsSpec::noslip_iterations},
     {"object_mass", "kg", 1e-3, 50.0, &PhysicsSpec::object_mass_kg},
     {"hook_mass", "kg", 1e-3, 50.0, &PhysicsSpec::hook_mass_kg},
     {"friction_table_object", "1", 0.0, 5.0, &PhysicsSpec::friction_table_object},
@@ -36,6 +37,7 @@ const Entry kEntries[] = {
     {"max_rate", "rad/s", 1e-3, 20.0, &PhysicsSpec::max_rate},
     {"clearance", "m", 0.0, 1.0, &PhysicsSpec::clearance_m},
     {"approach_distance", "m", 0.0, 1.0, &PhysicsSpec::approach_distance_m},
+    {"backoff", "m", 0.0, 0.2, &PhysicsSpec::backoff_m},
     {"transfer_speed", "m/s", 1e-3, 5.0, &PhysicsSpec::transfer_speed},
     {"replan_error", "m/rad", 1e-4, 10.0, &PhysicsSpec::replan_error},
 };

@@ -16,6 +16,9 @@ struct PhysicsSpec {
   /// Physics step, s (MuJoCo timestep); the policy runs every control_period_s.
   double timestep_s = 0.002;
   double control_period_s = 0.01;
+  /// Iterations of MuJoCo's no-slip solver after the main one (0: off). Soft contacts otherwise let a
+  /// held body creep in the pads under a steady load (a hook twisting, a side-grasped cube tilting).
+  double noslip_iterations = 10;
   /// Masses, kg.
   double object_mass_kg = 0.5;
   double hook_mass_kg = 0.2;
@@ -43,6 +46,8 @@ struct PhysicsSpec {
   /// hand backs off along its approach axis before a grasp or a placement, m; transfer speed, m/s.
   double clearance_m = 0.06;
   double approach_distance_m = 0.08;
+  /// Distance a pusher backs off a face, away from the object, before it lifts for a transfer, m.
+  double backoff_m = 0.01;
   double transfer_speed = 0.15;
   /// After a plan step, replan when the observed configuration is further than this from the planned
   /// subgoal (mixed m / rad norm over the coordinates the step moves).

@@ -212,17 +212,25 @@ class PivotExecution final : public SkillExecution {
 class VelocityExecution final : public SkillExecution {
  public:
   Eigen::VectorXd state(const SimWorld&, const Observation& o, const SegmentGoal& g) const override {
-    return skills::se3_in_frame(o.hand.pose6(), g.hand);
+    return skills::se3_in_frame(o.hand.pose6(), hand_goal(o, g));
   }
 
   Command command(const SimWorld&, const Observation& o, const SegmentGoal& g, const Eigen::VectorXd& s, const Eigen::VectorXd& u,
-                  double dt, const HandPose&) const override {
-    const skills::Pose6 next = skills::se3_from_frame(skills::Pose6(s + dt * u), g.hand);
+                  double dt, const HandPose& target) const override {
+    // The velocity integrates on the last target, not on the observed pose: under a load (the body
+    // held, gravity) the impedance then holds its spring force instead of stalling a step short.
+    // A target far from the hand (blocked) restarts from the observed pose, so it does not wind up.
+    const skills::Pose6 goal = hand_goal(o, g);
+    const bool near = (target.position - o.hand.position).norm() < 0.02 && std::abs(target.yaw - o.hand.yaw) < 0.1 &&
+                      std::abs(target.pitch - o.hand.pitch) < 0.1;
+    const skills::Pose6 from = near ? skills::se3_in_frame(target.pose6(), goal) : skills::Pose6(s);
+    const skills::Pose6 next = skills::se3_from_frame(skills::Pose6(from + dt * u), goal);
     Command cmd;
     cmd.target = hand_pose_from(next.head<3>(), skills::rotation_rpy(next(3), next(4), next(5)), o.hand);
-    cmd.velocity.head<3>() = (cmd.target.position - o.hand.position) / dt;
-    cmd.velocity(3) = (cmd.target.yaw - o.hand.yaw) / dt;
-    cmd.velocity(4) = (cmd.target.pitch - o.hand.pitch) / dt;
+    const HandPose base = near ? target : o.hand;
+    cmd.velocity.head<3>() = (cmd.target.position - base.position) / dt;
+    cmd.velocity(3) = (cmd.target.yaw - base.yaw) / dt;
+    cmd.velocity(4) = (cmd.target.pitch - base.pitch) / dt;
     return cmd;
   }
 
@@ -243,6 +251,12 @@ const std::map<std::string, std::unique_ptr<SkillExecution>>& table() {
 }
 
 }  // namespace
+
+skills::Pose6 hand_goal(const Observation& o, const SegmentGoal& g) {
+  if (g.held == SegmentGoal::Body::hand) return g.hand;
+  const skills::Pose6& body = g.held == SegmentGoal::Body::tool ? o.tool6 : o.object;
+  return skills::se3_from_frame(skills::se3_in_frame(o.hand.pose6(), body), g.held_goal);
+}
 
 double pivot_angle(const skills::Pose6& start, const skills::Pose6& now) {
   const Eigen::Matrix3d R = skills::rotation_rpy(now(3), now(4), now(5)) * skills::rotation_rpy(start(3), start(4), start(5)).transpose();

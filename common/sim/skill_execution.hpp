@@ -30,7 +30,9 @@ namespace lsp::sim {
 /// What execution observes (possibly with noise): object pose, hook pose, hand pose.
 struct Observation {
   skills::Pose6 object = skills::Pose6::Zero();
+  /// Hook corner (x, y) and yaw; and its full pose (lifted or tilted in the hand).
   Eigen::Vector3d tool = Eigen::Vector3d::Zero();
+  skills::Pose6 tool6 = skills::Pose6::Zero();
   HandPose hand;
 };
 
@@ -42,6 +44,12 @@ struct SegmentGoal {
   Eigen::Vector3d planar = Eigen::Vector3d::Zero();
   /// pick / place: the hand's goal pose.
   skills::Pose6 hand = skills::Pose6::Zero();
+  /// pick / place carrying something (`held` object or tool; hand: nothing): the held body, not the
+  /// hand, is regulated to `held_goal`. The hand's goal is held_goal composed with the hand's pose in
+  /// the held body's frame as observed now, so a grasp that is not the planned one (re-anchored,
+  /// slipped or tilted in the pads) still puts the body where the plan has it.
+  Body held = Body::hand;
+  skills::Pose6 held_goal = skills::Pose6::Zero();
   /// pivot: goal angle, rad, and the object pose when the pivot started (beta = 0).
   double beta_goal = 0.0;
   skills::Pose6 pivot_start = skills::Pose6::Zero();
@@ -79,6 +87,10 @@ class SkillExecution {
 /// mapping needs (push: slider size, pusher radius, gap range).
 const SkillExecution& skill_execution(const std::string& skill);
 std::vector<std::string> executable_skills();
+
+/// The pick / place goal the hand should regulate to: `goal.hand`, or with a held body the hand pose
+/// that puts the body at goal.held_goal keeping the observed grasp.
+skills::Pose6 hand_goal(const Observation& obs, const SegmentGoal& goal);
 
 /// Rotation angle about world x from `start` to `now` (both object poses): the pivot's beta.
 double pivot_angle(const skills::Pose6& start, const skills::Pose6& now);

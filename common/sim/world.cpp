@@ -52,18 +52,32 @@ skills::Pose6 HandPose::pose6() const {
 }
 
 HandPose hand_pose_from(const Eigen::Vector3d& position, const Eigen::Matrix3d& R, const HandPose& near) {
-  // Rz(y) Ry(p) e_z = (cos y sin p, sin y sin p, cos p): the approach axis fixes both angles unless it
-  // is vertical, where the yaw comes from the hand's x axis.
-  const Eigen::Vector3d a = R.col(2);
-  const double s = std::hypot(a(0), a(1));
   HandPose h;
   h.position = position;
+  // Two candidates, the one whose rotation is nearer R wins. (a) The approach axis kept:
+  // Rz(y) Ry(p) e_z = (cos y sin p, sin y sin p, cos p) fixes both angles, exactly unless R has a roll,
+  // but the yaw is ill-conditioned when the axis is nearly vertical (a top grasp tilted by a little
+  // gives any yaw); at vertical the yaw comes from the hand's x axis. (b) R's roll-pitch-yaw with the
+  // roll dropped: well-conditioned there, but at a side grasp (|pitch| = pi/2) the yaw hides in the roll.
+  const Eigen::Vector3d a = R.col(2);
+  const double s = std::hypot(a(0), a(1));
+  double ya = 0.0, pa = 0.0;
   if (s < 1e-9) {
-    h.pitch = a(2) > 0 ? 0.0 : kPi;
-    h.yaw = std::atan2(R(1, 0), R(0, 0));
+    pa = a(2) > 0 ? 0.0 : kPi;
+    ya = std::atan2(R(1, 0), R(0, 0));
   } else {
-    h.pitch = std::atan2(s, a(2));
-    h.yaw = std::atan2(a(1), a(0));
+    pa = std::atan2(s, a(2));
+    ya = std::atan2(a(1), a(0));
+  }
+  const Eigen::Vector3d rpy = skills::rpy_of(R);
+  // 3 - trace(H^T R) grows with the rotation angle between H and R.
+  const auto err = [&](double y, double p) { return 3.0 - (skills::rotation_rpy(0.0, p, y).transpose() * R).trace(); };
+  if (err(rpy(2), rpy(1)) < err(ya, pa) - 1e-12) {
+    h.yaw = rpy(2);
+    h.pitch = rpy(1);
+  } else {
+    h.yaw = ya;
+    h.pitch = pa;
   }
   // The other solution: yaw + pi, -pitch. Keep the one nearer the current joints.
   const double y1 = unwrap_near(h.yaw, near.yaw), y2 = unwrap_near(h.yaw + kPi, near.yaw);
@@ -76,6 +90,10 @@ HandPose hand_pose_from(const Eigen::Vector3d& position, const Eigen::Matrix3d& 
     h.yaw = y1;
   }
   return h;
+}
+
+skills::Pose6 nearest_equivalent_grasp(const skills::Pose6& grasp, const HandPose& hand) {
+  return hand_pose_from(grasp.head<3>(), skills::rotation_rpy(grasp(3), grasp(4), grasp(5)), hand).pose6();
 }
 
 SimWorld::SimWorld(const SceneSpec& spec) : spec_(spec) {
@@ -175,6 +193,15 @@ Eigen::Vector3d SimWorld::tool_pose() const {
   return {q[0], q[1], std::atan2(R(1, 0), R(0, 0))};
 }
 
+skills::Pose6 SimWorld::tool_pose6() const {
+  if (tool_qpos_ < 0) return skills::Pose6::Zero();
+  const double* q = d_->qpos + tool_qpos_;
+  skills::Pose6 p;
+  p.head<3>() << q[0], q[1], q[2];
+  p.tail<3>() = skills::rpy_of(quat_to_matrix(q + 3));
+  return p;
+}
+
 HandPose SimWorld::hand() const {
   HandPose h;
   h.position << d_->qpos[hand_qpos_[0]], d_->qpos[hand_qpos_[1]], d_->qpos[hand_qpos_[2]];
@@ -199,6 +226,30 @@ bool touching(const mjData* d, int g1, int g2) {
   return false;
 }
 }  // namespace
+
+namespace {
+// Lowest and highest corner z of the box geoms of one body.
+Eigen::Vector2d z_extent(const mjModel* m, const mjData* d, int body) {
+  Eigen::Vector2d e(1e300, -1e300);
+  for (int g = 0; g < m->ngeom; ++g) {
+    if (m->geom_bodyid[g] != body || m->geom_type[g] != mjGEOM_BOX) continue;
+    // |R_z . size| summed over the axes: the half height of the box in world z.
+    const double* R = d->geom_xmat + 9 * g;
+    const double* h = m->geom_size + 3 * g;
+    const double half = std::abs(R[6]) * h[0] + std::abs(R[7]) * h[1] + std::abs(R[8]) * h[2];
+    e(0) = std::min(e(0), d->geom_xpos[3 * g + 2] - half);
+    e(1) = std::max(e(1), d->geom_xpos[3 * g + 2] + half);
+  }
+  return e;
+}
+}  // namespace
+
+Eigen::Vector2d SimWorld::object_z_extent() const { return z_extent(m_, d_, obj_body_); }
+
+Eigen::Vector2d SimWorld::hook_z_extent() const {
+  if (hook_body_ < 0) return {spec_.table_z, spec_.table_z};
+  return z_extent(m_, d_, hook_body_);
+}
 
 bool SimWorld::pads_touch_object() const { return touching(d_, pad_geom_[0], obj_geom_) || touching(d_, pad_geom_[1], obj_geom_); }
 

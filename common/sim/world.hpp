@@ -32,6 +32,11 @@ struct HandPose {
 /// with yaw and pitch chosen continuous with `near` (the two solutions differ by a half turn of yaw).
 HandPose hand_pose_from(const Eigen::Vector3d& position, const Eigen::Matrix3d& R, const HandPose& near);
 
+/// The grasp pose as the hand takes it from `hand`: of the grasp and the same grasp turned a half turn
+/// about its approach axis (the hand's z; the two pads are alike), the one nearer the hand's joints
+/// (hand_pose_from), so a pick never turns the hand half round for nothing.
+skills::Pose6 nearest_equivalent_grasp(const skills::Pose6& grasp, const HandPose& hand);
+
 class SimWorld {
  public:
   /// Throws std::runtime_error with MuJoCo's message when the model does not load.
@@ -51,11 +56,16 @@ class SimWorld {
   skills::Pose6 object_pose() const;
   /// Hook corner (x, y) and yaw.
   Eigen::Vector3d tool_pose() const;
+  /// The hook's full pose (x, y, z, roll, pitch, yaw), its corner at the table's height when it lies flat.
+  skills::Pose6 tool_pose6() const;
   HandPose hand() const;
   /// Opening of each finger from the grasp point, m.
   double finger_opening() const;
   /// Object linear speed, m/s.
   double object_speed() const;
+  /// Lowest and highest points of the object's / the hook's boxes, m (world z).
+  Eigen::Vector2d object_z_extent() const;
+  Eigen::Vector2d hook_z_extent() const;
   /// Whether a finger pad touches the object / the hook.
   bool pads_touch_object() const;
   bool pads_touch_hook() const;

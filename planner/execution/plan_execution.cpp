@@ -99,10 +99,12 @@ class StepRunner {
         // to where the object is now.
         const Pose6 offset = skills::se3_in_frame(hand_of(planned_after), object_of(planned_after));
         goal.body = sim::SegmentGoal::Body::hand;
-        goal.hand = skills::se3_from_frame(offset, now.object);
+        goal.hand = sim::nearest_equivalent_grasp(skills::se3_from_frame(offset, now.object), now.hand);
         segment(st, op.skill, goal, Contact::approach_open);
         if (!ex_.grip(0.0, 0.4)) return finish(st, t0);
-        goal.hand = hand_of(planned_after);
+        // Carry: the object, as it is really held, to where the plan has it.
+        goal.held = sim::SegmentGoal::Body::object;
+        goal.held_goal = object_of(planned_after);
         segment(st, op.skill, goal, Contact::none);
         break;
       }
@@ -111,7 +113,7 @@ class StepRunner {
         Pose6 tool_now;
         tool_now << now.tool(0), now.tool(1), z0, 0.0, 0.0, now.tool(2);
         goal.body = sim::SegmentGoal::Body::hand;
-        goal.hand = skills::se3_from_frame(offset, tool_now);
+        goal.hand = sim::nearest_equivalent_grasp(skills::se3_from_frame(offset, tool_now), now.hand);
         segment(st, op.skill, goal, Contact::approach_open);
         if (!ex_.grip(0.0, 0.4)) return finish(st, t0);
         break;
@@ -119,6 +121,8 @@ class StepRunner {
       case ExecKind::tool_place:
         goal.body = sim::SegmentGoal::Body::hand;
         goal.hand = hand_of(planned_after);
+        goal.held = sim::SegmentGoal::Body::tool;
+        goal.held_goal = tool_of(planned_after, z0);
         segment(st, op.skill, goal, Contact::approach_holding);
         break;
       case ExecKind::tool_pull:
@@ -129,7 +133,7 @@ class StepRunner {
       case ExecKind::tool_release:
         if (!ex_.grip(ex_.world().spec().physics.finger_open_m, 0.3)) return finish(st, t0);
         goal.body = sim::SegmentGoal::Body::hand;
-        goal.hand = hand_of(planned_after);
+        goal.hand = sim::nearest_equivalent_grasp(hand_of(planned_after), ex_.world().hand());
         segment(st, op.skill, goal, Contact::none);
         break;
     }
@@ -162,8 +166,8 @@ class StepRunner {
     } else if (contact == Contact::approach_open || contact == Contact::approach_holding) {
       // Stand off along the approach axis (the hand's z, from the pads to the palm), then let the skill
       // make the final approach.
-      const Eigen::Matrix3d R = skills::rotation_rpy(goal.hand(3), goal.hand(4), goal.hand(5));
-      Pose6 pre = goal.hand;
+      Pose6 pre = sim::hand_goal(ex_.observe(), goal);
+      const Eigen::Matrix3d R = skills::rotation_rpy(pre(3), pre(4), pre(5));
       pre.head<3>() += ph.approach_distance_m * R.col(2);
       ok = ex_.transfer(to_hand(pre, ex_.world().hand()), contact == Contact::approach_open ? ph.finger_open_m : -1.0, false);
     }
