@@ -8,10 +8,6 @@
 namespace lsp::sim {
 namespace {
 
-// Finger opening below which the pads count as closed (a pusher), m: far below the thinnest thing
-// they grip (the hook's 0.02 m handle gives 0.01 per finger).
-constexpr double kClosedOpening = 1e-3;
-
 std::string range_error(const char* field, double v, const char* range) {
   return std::string(field) + ": " + std::to_string(v) + " is outside " + range;
 }
@@ -137,7 +133,7 @@ bool Executor::transfer(const HandPose& target, double opening, bool grasp) {
   // Safe height: what the hand carries (the object or the hook between its pads) clears what it does
   // not carry (the object, the hook, the table) by the clearance; never below either end of the move.
   // Holding: the pads stay apart on something they touch (closed pads touching a face only push it).
-  const bool closed = world_.finger_opening() < kClosedOpening;
+  const bool closed = world_.finger_opening() < kHeldOpening;
   const bool holds_object = opening < 0 && !closed && world_.pads_touch_object();
   const bool holds_hook = opening < 0 && !closed && world_.pads_touch_hook();
   double below = 0.0;  // how far the carried body reaches below the hand

@@ -37,6 +37,10 @@ HandPose hand_pose_from(const Eigen::Vector3d& position, const Eigen::Matrix3d& 
 /// (hand_pose_from), so a pick never turns the hand half round for nothing.
 skills::Pose6 nearest_equivalent_grasp(const skills::Pose6& grasp, const HandPose& hand);
 
+/// Finger opening below which the pads count as closed (a pusher), m: far below the thinnest thing
+/// they grip (the hook's 0.02 m handle gives 0.01 per finger).
+inline constexpr double kHeldOpening = 1e-3;
+
 class SimWorld {
  public:
   /// Throws std::runtime_error with MuJoCo's message when the model does not load.

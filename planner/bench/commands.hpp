@@ -12,6 +12,8 @@ namespace lsp::planner {
 void add_optimizers_bench(CLI::App& app);
 /// `lsp-plan-bench planners`: paper Table III (LSP vs the STAP-style baseline).
 void add_planners_bench(CLI::App& app);
+/// `lsp-plan-bench execute`: plans executed in MuJoCo under model mismatch, a push and noise, replanning off and on.
+void add_execute_bench(CLI::App& app);
 /// `lsp-plan-bench daemon`: lsp-plannerd throughput and latency under 1, 4 and 16 concurrent clients.
 void add_daemon_bench(CLI::App& app);
 

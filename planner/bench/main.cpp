@@ -10,6 +10,7 @@ int main(int argc, char** argv) {
         lsp::planner::add_optimizers_bench(app);
         lsp::planner::add_planners_bench(app);
         lsp::planner::add_daemon_bench(app);
+        lsp::planner::add_execute_bench(app);
       },
       argc, argv);
 }

@@ -1,4 +1,4 @@
-// lsp-plan-bench: every planning subcommand end to end on a tiny budget (the missing skills trained
+// lsp-plan-bench: every planning subcommand (execution in MuJoCo included) end to end on a tiny budget (the missing skills trained
 // by lsp-train with the tiny profile), parsing back the CSV it writes (documented columns, row count,
 // finite values).
 #include <catch2/catch.hpp>
@@ -71,6 +71,27 @@ TEST_CASE("lsp-plan-bench optimizers, planners and daemon run end to end on a ti
       }
     }
     CHECK(well_formed_svg(dir.path() / "plan.svg"));
+  }
+  {
+    // Execution in MuJoCo: one PM target, two conditions, short segments; a second run resumes from the
+    // rows and executes nothing new.
+    const std::string args = "execute --store " + store.string() + " --domain pm --targets 1 --condition nominal --condition disturbance " +
+                             "--max-iterations 10 --horizon 2 --format csv --rows-dir " + (dir.path() / "rows").string();
+    const Run r = run_bench(args, dir.path());
+    INFO(r.err);
+    REQUIRE(r.code == 0);
+    const Table rows = read_csv(dir.path() / "rows" / "pm.csv");
+    CHECK(rows.columns == std::vector<std::string>{"domain", "target", "condition", "replanning", "planned", "success", "final_error", "replans",
+                                                   "sim_s", "wall_ms", "cpu_ms", "failure", "skeleton"});
+    CHECK(rows.rows.size() == 4u);  // 1 target x 2 conditions x replanning off, on
+    const Run again = run_bench(args, dir.path());
+    REQUIRE(again.code == 0);
+    CHECK(again.out == r.out);
+    CHECK(read_csv(dir.path() / "rows" / "pm.csv").rows.size() == 4u);
+    const Table summary = lsp::report::parse_csv(r.out, "stdout");
+    CHECK(summary.columns == std::vector<std::string>{"domain", "condition", "replanning", "targets", "executed_success", "final_error_median",
+                                                      "replans_mean", "sim_s_per_plan", "wall_ms_per_plan", "cpu_ms_per_plan"});
+    CHECK(summary.rows.size() == 4u);
   }
   {
     // The daemon on a temporary socket with the tiny store, 1 and 2 clients, 2 requests each.
