@@ -177,7 +177,8 @@ RowMatrix contract_prefix(const TensorTrain& t, int m, Index npts, const Bracket
   int nmax = 1;
   for (int k = 0; k < m; ++k) nmax = std::max(nmax, t.size(k));
   const Index nblocks = (npts + kPrefixBlock - 1) / kPrefixBlock;
-#pragma omp parallel
+  // A team only when there is more than one block to share (see TensorTrain::eval).
+#pragma omp parallel if (nblocks > 1)
   {
     RowMatrix cur(kPrefixBlock, rmax), next(kPrefixBlock, rmax), gathered(2 * kPrefixBlock, rmax), product(2 * kPrefixBlock, rmax);
     std::vector<int> count(nmax + 1), slot_point(2 * kPrefixBlock);
@@ -321,7 +322,7 @@ TopKResult top_k_beam(const TensorTrain& model, const PrefixContraction& prefix,
   const Index block = std::max<Index>(1, std::min<Index>(64, (Index{1} << 18) / std::max<Index>(max_w, 1)));
   const Index nblocks = (npts + block - 1) / block;
 
-#pragma omp parallel
+#pragma omp parallel if (nblocks > 1)
   {
     // Per-thread workspace sized once for the largest step: nothing is allocated per point.
     const std::size_t vsize = static_cast<std::size_t>(block) * max_beam * rmax, psize = static_cast<std::size_t>(block) * max_beam * f;
@@ -490,7 +491,7 @@ IndexBatch sample_prioritized(const TensorTrain& t, const PrefixContraction& pre
   const int rmax = t.max_rank();
   IndexBatch out(total, f);
   SampleError first;
-#pragma omp parallel
+#pragma omp parallel if (total > kChunk)
   {
     Eigen::RowVectorXd a(rmax), b(rmax), prob(nmax);
     SampleError mine;

@@ -136,7 +136,9 @@ Eigen::VectorXd TensorTrain::eval(const IndexBatch& idx) const {
   const Index n = idx.rows();
   Eigen::VectorXd out(n);
   const int rmax = max_rank();
-#pragma omp parallel
+  // A team only for batches that fill more than one chunk: a policy asking for one point per control
+  // period would otherwise wake (and, on a busy machine, wait for) every thread on each call.
+#pragma omp parallel if (n > kChunk)
   {
     std::vector<double> a(rmax), b(rmax);
 #pragma omp for schedule(static, kChunk)
@@ -159,7 +161,9 @@ Eigen::VectorXd TensorTrain::eval(const Grid& grid, const PointBatch& x) const {
   const Index n = x.rows();
   Eigen::VectorXd out(n);
   const int rmax = max_rank();
-#pragma omp parallel
+  // A team only for batches that fill more than one chunk: a policy asking for one point per control
+  // period would otherwise wake (and, on a busy machine, wait for) every thread on each call.
+#pragma omp parallel if (n > kChunk)
   {
     std::vector<double> a(rmax), b(rmax);
 #pragma omp for schedule(static, kChunk)
