@@ -22,6 +22,7 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include "common/base/angles.hpp"
 #include "common/report/bench_report.hpp"
 #include "planner/bench/bench_planning.hpp"
 #include "planner/bench/commands.hpp"
@@ -82,7 +83,7 @@ sim::Perturbation perturbation_for(const ExecuteBenchConfig& cfg, const std::str
   if (condition == "disturbance") {
     std::mt19937_64 rng(p.seed);
     std::uniform_real_distribution<double> u(0.0, 1.0);
-    const double dir = 2.0 * skills::kPi * u(rng);
+    const double dir = 2.0 * kPi * u(rng);
     const double f = cfg.push_weights * object_mass_kg * kGravity;
     p.push_force_n << f * std::cos(dir), f * std::sin(dir), 0.0;
     p.push_start_s = cfg.push_from_s + (cfg.push_to_s - cfg.push_from_s) * u(rng);
