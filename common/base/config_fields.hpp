@@ -1,6 +1,6 @@
 #pragma once
-// A config struct's fields listed once — name, member, allowed range — and read from JSON, checked
-// and written back from that one list, so the parser, the validator and the printout cannot drift.
+// A config struct's fields listed once — name, member, allowed range — and read from JSON and checked
+// from that one list, so the parser and the validator cannot drift.
 
 #include <cmath>
 #include <stdexcept>
@@ -73,18 +73,6 @@ C read_fields(const std::vector<ConfigField<C>>& fields, const nlohmann::json& o
     }
   }
   return c;
-}
-
-/// Every field of `c` as JSON, in the list's order.
-template <class C>
-nlohmann::json fields_json(const std::vector<ConfigField<C>>& fields, const C& c) {
-  nlohmann::json j = nlohmann::json::object();
-  for (const auto& f : fields) {
-    if (f.flag) j[f.key] = c.*(f.flag);
-    else if (f.whole) j[f.key] = c.*(f.whole);
-    else j[f.key] = c.*(f.real);
-  }
-  return j;
 }
 
 }  // namespace lsp

@@ -150,12 +150,11 @@ ParsedRequest parse_plan_request(const nlohmann::json& j, const std::map<std::st
   if (j.contains("mode")) {
     const auto& m = j["mode"];
     if (!m.is_string()) throw RequestError("mode", "expected one of " + join(search_names()) + ", got " + m.dump());
-    const auto& names = search_names();
-    if (std::find(names.begin(), names.end(), m.get<std::string>()) == names.end())
-      throw RequestError("mode", "unknown " + m.dump() + "; allowed: " + join(names));
     q.search = m.get<std::string>();
   }
-  if (search_entry(q.search).needs_symbolic_goal && !q.symbolic_goal)
+  const SearchEntry* search = find_search(q.search);
+  if (!search) throw RequestError("mode", "unknown \"" + q.search + "\"; allowed: " + join(search_names()));
+  if (search->needs_symbolic_goal && !q.symbolic_goal)
     throw RequestError("symbolic_goal", "mode " + q.search + " needs a symbolic goal");
   if (j.contains("solutions")) q.solutions = static_cast<int>(integer(j["solutions"], "solutions", 1, 100));
   if (j.contains("max_iterations")) q.max_iterations = static_cast<int>(integer(j["max_iterations"], "max_iterations", 1, 1000000));

@@ -21,9 +21,14 @@ const std::vector<SearchEntry>& registry() {
 
 }  // namespace
 
-const SearchEntry& search_entry(const std::string& name) {
+const SearchEntry* find_search(const std::string& name) {
   for (const SearchEntry& e : registry())
-    if (e.name == name) return e;
+    if (e.name == name) return &e;
+  return nullptr;
+}
+
+const SearchEntry& search_entry(const std::string& name) {
+  if (const SearchEntry* e = find_search(name)) return *e;
   throw std::invalid_argument(unknown_message("mode", name, search_names()));
 }
 

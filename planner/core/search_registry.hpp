@@ -34,6 +34,8 @@ struct SearchEntry {
   std::function<std::unique_ptr<SkeletonSearch>(const SearchSetup&)> make;
 };
 
+/// The entry of `name`, or nullptr when no search has that name.
+const SearchEntry* find_search(const std::string& name);
 /// The entry of `name`; throws std::invalid_argument naming the allowed names.
 const SearchEntry& search_entry(const std::string& name);
 /// Every registered search, in registration order.
