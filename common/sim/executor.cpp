@@ -5,6 +5,8 @@
 #include <deque>
 #include <stdexcept>
 
+#include "common/skills/registry.hpp"
+
 namespace lsp::sim {
 namespace {
 
@@ -174,13 +176,14 @@ SegmentResult Executor::run_segment(const skills::Skill& skill, const policy::Po
   tt::PointBatch x(1, skill.state_grid().dims()), u;
   skills::BoolArray ok(1);
   Eigen::VectorXd s;
+  const skills::SkillRecord& record = skills::skill_record(skill.name());
   target_ = world_.hand();
   while (true) {
     const Observation obs = observe();
     s = mapping.state(world_, obs, goal);
     x.row(0) = s.transpose();
     skill.success(x, ok);
-    const double res = mapping.residual(s);
+    const double res = record.residual(s.transpose());
     recent.push_back(res);
     if (static_cast<int>(recent.size()) > window) recent.pop_front();
     if (ok(0) && (res < 1e-3 || (static_cast<int>(recent.size()) == window && recent.front() - res < 5e-4))) {
@@ -204,7 +207,7 @@ SegmentResult Executor::run_segment(const skills::Skill& skill, const policy::Po
   x.row(0) = final_state.transpose();
   skill.success(x, ok);
   r.success = ok(0) && failure_.empty();
-  r.residual = mapping.residual(final_state);
+  r.residual = record.residual(final_state.transpose());
   r.duration_s = world_.time() - t0;
   return r;
 }

@@ -55,7 +55,7 @@ struct Sample {
 struct SegmentResult {
   /// The skill's success test held when the segment ended.
   bool success = false;
-  /// Residual of the final skill state (SkillExecution::residual).
+  /// Residual of the final skill state (the skill record's residual).
   double residual = 0.0;
   double duration_s = 0.0;
   /// "settled", "horizon", "fault: ...", "stopped".

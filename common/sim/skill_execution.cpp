@@ -7,6 +7,8 @@
 #include <stdexcept>
 
 #include "common/base/angles.hpp"
+#include "common/base/text.hpp"
+#include "common/skills/registry.hpp"
 #include "common/skills/skill.hpp"
 
 namespace lsp::sim {
@@ -44,14 +46,7 @@ HandPose top_grasp(const SimWorld& w, const skills::Pose6& obj, double closing_d
   return h;
 }
 
-double norm_pos_ang(const Eigen::VectorXd& s, int positions, int angles) {
-  double r2 = 0.0;
-  for (int i = 0; i < positions; ++i) r2 += s(i) * s(i);
-  for (int i = positions; i < positions + angles; ++i) r2 += skills::wrap_angle(s(i)) * skills::wrap_angle(s(i));
-  return std::sqrt(r2);
-}
-
-class PushExecution final : public SkillExecution {
+class PusherFaceExecution final : public SkillExecution {
  public:
   Eigen::VectorXd state(const SimWorld& w, const Observation& o, const SegmentGoal& g) const override {
     const Eigen::Vector3d B = planar_of(o, g.body);
@@ -96,7 +91,6 @@ class PushExecution final : public SkillExecution {
     return cmd;
   }
 
-  double residual(const Eigen::VectorXd& s) const override { return norm_pos_ang(s, 2, 1); }
 
  private:
   struct Contact {
@@ -123,7 +117,7 @@ class PushExecution final : public SkillExecution {
   }
 };
 
-class PullExecution final : public SkillExecution {
+class BodyTwistExecution final : public SkillExecution {
  public:
   Eigen::VectorXd state(const SimWorld&, const Observation& o, const SegmentGoal& g) const override {
     return skills::se2_in_frame(planar_of(o, g.body), g.planar);
@@ -151,8 +145,6 @@ class PullExecution final : public SkillExecution {
     }
     return cmd;
   }
-
-  double residual(const Eigen::VectorXd& s) const override { return norm_pos_ang(s, 2, 1); }
   bool needs_contact() const override { return true; }
   HandPose contact(const SimWorld& w, const Observation& o, const SegmentGoal& g) const override {
     if (g.body != SegmentGoal::Body::object) return o.hand;  // the hook is already held
@@ -163,11 +155,11 @@ class PullExecution final : public SkillExecution {
   double gripper_opening(const SimWorld& w) const override { return w.spec().physics.finger_open_m; }
 };
 
-class PivotExecution final : public SkillExecution {
+class WallPivotExecution final : public SkillExecution {
  public:
   Eigen::VectorXd state(const SimWorld&, const Observation& o, const SegmentGoal& g) const override {
     Eigen::VectorXd s(2);
-    s << pivot_angle(g.pivot_start, o.object), g.beta_goal;
+    s << skills::rotation_about_x(g.pivot_start, o.object), g.beta_goal;
     return s;
   }
 
@@ -187,8 +179,6 @@ class PivotExecution final : public SkillExecution {
     cmd.velocity(4) = (cmd.target.pitch - now.pitch) / dt;
     return cmd;
   }
-
-  double residual(const Eigen::VectorXd& s) const override { return std::abs(s(0) - s(1)); }
   bool needs_contact() const override { return true; }
   HandPose contact(const SimWorld& w, const Observation& o, const SegmentGoal& g) const override { return hand_at(w, g, 0.0, o.hand); }
   double gripper_opening(const SimWorld& w) const override { return w.spec().physics.finger_open_m; }
@@ -209,7 +199,7 @@ class PivotExecution final : public SkillExecution {
   }
 };
 
-class VelocityExecution final : public SkillExecution {
+class HandPoseExecution final : public SkillExecution {
  public:
   Eigen::VectorXd state(const SimWorld&, const Observation& o, const SegmentGoal& g) const override {
     return skills::se3_in_frame(o.hand.pose6(), hand_goal(o, g));
@@ -234,17 +224,16 @@ class VelocityExecution final : public SkillExecution {
     return cmd;
   }
 
-  double residual(const Eigen::VectorXd& s) const override { return norm_pos_ang(s, 3, 3); }
 };
 
+// One mapping per way of moving, by the name a skill record's `execution` gives.
 const std::map<std::string, std::unique_ptr<SkillExecution>>& table() {
   static const auto* t = [] {
     auto* m = new std::map<std::string, std::unique_ptr<SkillExecution>>();
-    (*m)["push"] = std::make_unique<PushExecution>();
-    (*m)["pull"] = std::make_unique<PullExecution>();
-    (*m)["pivot"] = std::make_unique<PivotExecution>();
-    (*m)["pick"] = std::make_unique<VelocityExecution>();
-    (*m)["place"] = std::make_unique<VelocityExecution>();
+    (*m)["pusher_face"] = std::make_unique<PusherFaceExecution>();
+    (*m)["body_twist"] = std::make_unique<BodyTwistExecution>();
+    (*m)["wall_pivot"] = std::make_unique<WallPivotExecution>();
+    (*m)["hand_pose"] = std::make_unique<HandPoseExecution>();
     return m;
   }();
   return *t;
@@ -258,22 +247,15 @@ skills::Pose6 hand_goal(const Observation& o, const SegmentGoal& g) {
   return skills::se3_from_frame(skills::se3_in_frame(o.hand.pose6(), body), g.held_goal);
 }
 
-double pivot_angle(const skills::Pose6& start, const skills::Pose6& now) {
-  const Eigen::Matrix3d R = skills::rotation_rpy(now(3), now(4), now(5)) * skills::rotation_rpy(start(3), start(4), start(5)).transpose();
-  return std::atan2(R(2, 1), R(1, 1));
-}
-
 const SkillExecution& skill_execution(const std::string& skill) {
-  const auto it = table().find(skill);
-  if (it == table().end()) {
-    std::string known;
-    for (const auto& [k, v] : table()) known += (known.empty() ? "" : ", ") + k;
-    throw std::invalid_argument("no execution mapping for skill '" + skill + "'; known: " + known);
-  }
+  const std::string& name = skills::skill_record(skill).execution;
+  const auto it = table().find(name);
+  if (it == table().end())
+    throw std::invalid_argument("skill '" + skill + "': execution mapping '" + name + "' is unknown; allowed: " + join(execution_mappings()));
   return *it->second;
 }
 
-std::vector<std::string> executable_skills() {
+std::vector<std::string> execution_mappings() {
   std::vector<std::string> out;
   for (const auto& [k, v] : table()) out.push_back(k);
   return out;

@@ -82,6 +82,11 @@ Pose6 pose_in_frame(const Pose6& pose, const Pose6& frame) {
   return se3_in_frame(pose, frame);
 }
 
+double rotation_about_x(const Pose6& from, const Pose6& to) {
+  const Eigen::Matrix3d R = rotation_rpy(to(3), to(4), to(5)) * rotation_rpy(from(3), from(4), from(5)).transpose();
+  return std::atan2(R(2, 1), R(1, 1));
+}
+
 Pose6 se3_from_frame(const Pose6& rel, const Pose6& frame) {
   const Eigen::Matrix3d Rf = rotation_rpy(frame(3), frame(4), frame(5));
   const Eigen::Matrix3d Rr = rotation_rpy(rel(3), rel(4), rel(5));

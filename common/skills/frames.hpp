@@ -44,6 +44,9 @@ Pose6 se3_from_frame(const Pose6& rel, const Pose6& frame);
 /// planar: the SE(2) map plus the height difference, 2 sin/cos and no atan2). What Γ of pick and place
 /// use: the planner evaluates it millions of times per plan.
 Pose6 pose_in_frame(const Pose6& pose, const Pose6& frame);
+/// Rotation angle about world x that turns the orientation of `from` into that of `to`, rad (the
+/// angle a box pivoting against a wall parallel to x has turned).
+double rotation_about_x(const Pose6& from, const Pose6& to);
 
 /// Where the pusher starts on the slider for Gamma_push (the pose maps do not fix it).
 struct PushContact {

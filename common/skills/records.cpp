@@ -56,6 +56,7 @@ SkillRecord push_record() {
   };
   r.phi = se2_phi;
   r.contact_columns = {3, 4, 5};
+  r.execution = "pusher_face";
   // push (not tiny): V rounded at 4e-4, patience 5, pose nodes graded towards the goal.
   TrainingEntry quick = entry(21, 3, 22, 1, 1.5e-3, 1.5e-3, 100, 100, 4, 36, 800, 128, 200);
   TrainingEntry paper = entry(21, 3, 30, 1, 1.5e-3, 1.5e-3, 100, 100, 5, 36, 800, 128, 1000);
@@ -77,6 +78,7 @@ SkillRecord pivot_record() {
   r.residual = [](const Eigen::RowVectorXd& s) { return std::abs(s(0) - s(1)); };
   r.gamma = [](const double* start, const double* goal, double* out) { out[0] = start[0], out[1] = goal[0]; };
   r.phi = [](const double* state, const double*, double* out) { out[0] = state[0]; };
+  r.execution = "wall_pivot";
   r.training = profiles(entry(11, 5, 3, 1, 1e-2, 1e-2, 10, 10, 3, 4, 200, 32, 64), entry(31, 11, 10, 3, 1e-3, 1e-3, 30, 30, 4, 10, 200, 64, 200),
                         entry(51, 21, 20, 3, 1e-4, 1e-4, 60, 60, 5, 10, 200, 64, 1000));
   return r;
@@ -91,6 +93,7 @@ SkillRecord pull_record() {
   r.residual = [](const Eigen::RowVectorXd& s) { return regulated_residual(s, {0, 1, 2}, {2}); };
   r.gamma = se2_gamma;
   r.phi = se2_phi;
+  r.execution = "body_twist";
   r.training = profiles(entry(21, 3, 3, 1, 1e-2, 1e-2, 10, 10, 3, 4, 300, 32, 64), entry(21, 5, 10, 3, 3e-3, 3e-3, 30, 30, 4, 10, 300, 64, 200),
                         entry(31, 5, 20, 3, 1e-3, 1e-3, 60, 60, 5, 10, 300, 64, 1000));
   return r;
@@ -106,6 +109,7 @@ SkillRecord pose_record(const std::string& name) {
   r.residual = [](const Eigen::RowVectorXd& s) { return regulated_residual(s, {0, 1, 2, 3, 4, 5}, {3, 4, 5}); };
   r.gamma = se3_gamma;
   r.phi = se3_phi;
+  r.execution = "hand_pose";
   r.training = profiles(entry(21, 3, 2, 1, 3e-3, 3e-3, 16, 16, 4, 4, 300, 32, 64), entry(21, 3, 10, 1, 3e-3, 3e-3, 30, 30, 4, 10, 300, 64, 200),
                         entry(21, 3, 12, 1, 3e-3, 3e-3, 30, 30, 4, 10, 300, 64, 1000));
   return r;

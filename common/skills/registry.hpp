@@ -70,10 +70,10 @@ struct SkillRecord {
   /// pusher's gap, position along the face and face); empty for most skills.
   std::vector<int> contact_columns;
 
-  /// Execution in a physics simulator (sim state -> skill state, skill action -> end-effector
-  /// command); left empty until an executor provides them.
-  std::function<void(const Eigen::VectorXd& sim_state, const double* goal, double* skill_state)> from_sim;
-  std::function<void(const Eigen::VectorXd& action, const double* goal, Eigen::VectorXd& ee_command)> to_command;
+  /// How execution in a simulator observes and commands the skill: the name of an execution mapping
+  /// (common/sim/skill_execution.hpp: observed scene -> skill state, action -> hand command); a new
+  /// skill that moves like an existing one names that one's mapping. Empty: it cannot be executed.
+  std::string execution;
 
   /// Training settings per profile name (tiny, quick, paper).
   std::map<std::string, TrainingEntry> training;

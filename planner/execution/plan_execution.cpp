@@ -19,12 +19,6 @@ using skills::Pose6;
 
 Pose6 object_of(const Eigen::VectorXd& x) { return x.segment<6>(kOx); }
 Pose6 hand_of(const Eigen::VectorXd& x) { return x.segment<6>(kEx); }
-Pose6 tool_of(const Eigen::VectorXd& x, double table_z) {
-  Pose6 t;
-  t << x(kTx), x(kTy), table_z, 0.0, 0.0, x(kTyaw);
-  return t;
-}
-
 HandPose to_hand(const Pose6& p, const HandPose& near) {
   return sim::hand_pose_from(p.head<3>(), skills::rotation_rpy(p(3), p(4), p(5)), near);
 }
@@ -54,22 +48,9 @@ double final_error_of(const Eigen::VectorXd& x, const Target& t) {
   return std::sqrt(e2);
 }
 
-// How each operator kind (planner/core/operators/) is executed: the segments, their goals and the
-// gripper. A kind the table does not list cannot be executed (an error naming it), never a default.
-enum class ExecKind { planar, pivot, grasp_carry, tool_grasp, tool_place, tool_pull, tool_release };
-
-ExecKind exec_kind(const OperatorSpec& op) {
-  static const std::map<std::string, ExecKind> kinds = {
-      {"planar", ExecKind::planar},         {"pivot", ExecKind::pivot},           {"grasp_carry", ExecKind::grasp_carry},
-      {"tool_grasp", ExecKind::tool_grasp}, {"tool_place", ExecKind::tool_place}, {"tool_pull", ExecKind::tool_pull},
-      {"tool_release", ExecKind::tool_release}};
-  const auto it = kinds.find(op.kind);
-  if (it == kinds.end()) throw std::invalid_argument("execute: operator '" + op.action + "' has kind '" + op.kind + "', which execution does not know");
-  return it->second;
-}
-
-// One plan step in the simulator: the operator kind decides the segments, their goals and the gripper.
-class StepRunner {
+// One plan step on the simulated robot: the step's operator model decides the segments, their goals
+// and the gripper (OperatorModel::execute); each segment runs the step's skill policy closed-loop.
+class StepRunner final : public StepRobot {
  public:
   StepRunner(sim::Executor& ex, const DomainGeometry& g, const std::map<std::string, policy::SkillModel>& models, double horizon)
       : ex_(ex), g_(g), models_(models), horizon_(horizon) {}
@@ -79,97 +60,43 @@ class StepRunner {
     st.action = op.action;
     st.skill = op.skill;
     st.success = true;
+    step_ = &st;
     const double t0 = ex_.world().time();
-    const sim::Observation now = ex_.observe();
-    sim::SegmentGoal goal;
-    const double z0 = g_.scene.table_z;
-    switch (exec_kind(op)) {
-      case ExecKind::planar:
-        goal.body = sim::SegmentGoal::Body::object;
-        goal.planar << planned_after(kOx), planned_after(kOy), planned_after(kOyaw);
-        segment(st, op.skill, goal, Contact::skill);
-        break;
-      case ExecKind::pivot:
-        goal.beta_goal = sim::pivot_angle(object_of(planned_before), object_of(planned_after));
-        goal.pivot_start = now.object;
-        segment(st, op.skill, goal, Contact::skill);
-        break;
-      case ExecKind::grasp_carry: {
-        // The grasp is fixed in the object's frame: where the plan holds the object at the end, applied
-        // to where the object is now.
-        const Pose6 offset = skills::se3_in_frame(hand_of(planned_after), object_of(planned_after));
-        goal.body = sim::SegmentGoal::Body::hand;
-        goal.hand = sim::nearest_equivalent_grasp(skills::se3_from_frame(offset, now.object), now.hand);
-        segment(st, op.skill, goal, Contact::approach_open);
-        if (!ex_.grip(0.0, 0.4)) return finish(st, t0);
-        // Carry: the object, as it is really held, to where the plan has it.
-        goal.held = sim::SegmentGoal::Body::object;
-        goal.held_goal = object_of(planned_after);
-        segment(st, op.skill, goal, Contact::none);
-        break;
-      }
-      case ExecKind::tool_grasp: {
-        const Pose6 offset = skills::se3_in_frame(hand_of(planned_after), tool_of(planned_after, z0));
-        Pose6 tool_now;
-        tool_now << now.tool(0), now.tool(1), z0, 0.0, 0.0, now.tool(2);
-        goal.body = sim::SegmentGoal::Body::hand;
-        goal.hand = sim::nearest_equivalent_grasp(skills::se3_from_frame(offset, tool_now), now.hand);
-        segment(st, op.skill, goal, Contact::approach_open);
-        if (!ex_.grip(0.0, 0.4)) return finish(st, t0);
-        break;
-      }
-      case ExecKind::tool_place:
-        goal.body = sim::SegmentGoal::Body::hand;
-        goal.hand = hand_of(planned_after);
-        goal.held = sim::SegmentGoal::Body::tool;
-        goal.held_goal = tool_of(planned_after, z0);
-        segment(st, op.skill, goal, Contact::approach_holding);
-        break;
-      case ExecKind::tool_pull:
-        goal.body = sim::SegmentGoal::Body::tool;
-        goal.planar << planned_after(kTx), planned_after(kTy), planned_after(kTyaw);
-        segment(st, op.skill, goal, Contact::none);
-        break;
-      case ExecKind::tool_release:
-        if (!ex_.grip(ex_.world().spec().physics.finger_open_m, 0.3)) return finish(st, t0);
-        goal.body = sim::SegmentGoal::Body::hand;
-        goal.hand = sim::nearest_equivalent_grasp(hand_of(planned_after), ex_.world().hand());
-        segment(st, op.skill, goal, Contact::none);
-        break;
-    }
-    return finish(st, t0);
-  }
-
- private:
-  enum class Contact { none, skill, approach_open, approach_holding };
-
-  ExecutedStep& finish(ExecutedStep& st, double t0) {
+    start_ = ex_.observe();
+    op.model->execute(*this, g_.scene, planned_before, planned_after);
     if (!ex_.failure().empty()) st.success = false;
     st.duration_s = ex_.world().time() - t0;
+    step_ = nullptr;
     return st;
   }
 
-  void segment(ExecutedStep& st, const std::string& skill, const sim::SegmentGoal& goal, Contact contact) {
+  const Pose6& object_at_start() const override { return start_.object; }
+  const Eigen::Vector3d& tool_at_start() const override { return start_.tool; }
+  Pose6 reachable_grasp(const Pose6& grasp) const override { return sim::nearest_equivalent_grasp(grasp, ex_.world().hand()); }
+  bool grip(bool open, double seconds) override { return ex_.grip(open ? ex_.world().spec().physics.finger_open_m : 0.0, seconds); }
+
+  void segment(const skills::SegmentGoal& goal, Approach approach) override {
+    ExecutedStep& st = *step_;
     if (!ex_.failure().empty()) {
       st.success = false;
       return;
     }
-    const auto it = models_.find(skill);
-    if (it == models_.end()) throw std::invalid_argument("execute: no trained policy loaded for skill '" + skill + "'");
+    const auto it = models_.find(st.skill);
+    if (it == models_.end()) throw std::invalid_argument("execute: no trained policy loaded for skill '" + st.skill + "'");
     const policy::SkillModel& model = it->second;
-    const sim::SkillExecution& mapping = sim::skill_execution(skill);
+    const sim::SkillExecution& mapping = sim::skill_execution(st.skill);
     const sim::PhysicsSpec& ph = ex_.world().spec().physics;
     bool ok = true;
-    if (contact == Contact::skill && mapping.needs_contact()) {
+    if (approach == Approach::skill_contact && mapping.needs_contact()) {
       const sim::Observation o = ex_.observe();
       ok = ex_.transfer(mapping.contact(ex_.world(), o, goal), mapping.gripper_opening(ex_.world()), true);
-    } else if (contact == Contact::approach_open || contact == Contact::approach_holding) {
+    } else if (approach == Approach::open_hand || approach == Approach::holding) {
       // Stand off along the approach axis (the hand's z, from the pads to the palm), then let the skill
       // make the final approach.
       Pose6 pre = sim::hand_goal(ex_.observe(), goal);
       const Eigen::Matrix3d R = skills::rotation_rpy(pre(3), pre(4), pre(5));
       pre.head<3>() += ph.approach_distance_m * R.col(2);
-      ok = ex_.transfer(to_hand(pre, ex_.world().hand()), contact == Contact::approach_open ? ph.finger_open_m : -1.0, false);
+      ok = ex_.transfer(to_hand(pre, ex_.world().hand()), approach == Approach::open_hand ? ph.finger_open_m : -1.0, false);
     }
     if (!ok) {
       st.success = false;
@@ -180,10 +107,13 @@ class StepRunner {
     st.residual = std::max(st.residual, r.residual);
   }
 
+ private:
   sim::Executor& ex_;
   const DomainGeometry& g_;
   const std::map<std::string, policy::SkillModel>& models_;
   double horizon_;
+  ExecutedStep* step_ = nullptr;
+  sim::Observation start_;
 };
 
 }  // namespace

@@ -11,5 +11,6 @@ lsp_add_test(test_plan_bench SOURCES test_plan_bench.cpp LIBS lsp_report)
 target_compile_definitions(test_plan_bench PRIVATE LSP_PLAN_BENCH_BINARY="$<TARGET_FILE:lsp-plan-bench>")
 add_dependencies(test_plan_bench lsp-plan-bench)
 
-# A skill that only the test knows, trained (tiny), stored, loaded and planned with: the skill seams.
-lsp_add_test(test_planner_new_skill SOURCES test_new_skill.cpp LIBS lsp_planner lsp_ttpi)
+# A skill that only the test knows, trained (tiny), stored, loaded, planned with and executed in
+# MuJoCo: the skill seams.
+lsp_add_test(test_planner_new_skill SOURCES test_new_skill.cpp LIBS lsp_planner lsp_execution lsp_ttpi)

@@ -1,17 +1,21 @@
 // A skill that exists only in this test: "slide", a planar pose regulation (the pull MDP's dynamics
 // under another name) run by an operator of the existing planar kind. Registered here, trained with
-// the tiny profile, stored, loaded by the planner and planned with in a one-operator test domain —
-// adding a skill needs its MDP, its record, its profile entry and the domain's data, nothing else.
+// the tiny profile, stored, loaded by the planner, planned with in a one-operator test domain and
+// executed in MuJoCo with the execution mapping its record names — adding a skill needs its MDP, its
+// record, its profile entry and the domain's data, nothing else.
 
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <filesystem>
+#include <map>
 #include <fstream>
 #include <string>
 
 #include "common/skills/frames.hpp"
 #include "common/skills/registry.hpp"
 #include "common/skills/velocity_skill.hpp"
+#include "planner/execution/plan_execution.hpp"
 #include "planner/core/planner.hpp"
 #include "tests/temp_dir.hpp"
 #include "trainer/ttpi/skill_store.hpp"
@@ -35,6 +39,7 @@ skills::SkillRecord slide_record() {
     const Eigen::Vector3d w = skills::se2_from_frame(Eigen::Vector3d(state[0], state[1], state[2]), Eigen::Vector3d(goal[0], goal[1], goal[2]));
     out[0] = w(0), out[1] = w(1), out[2] = w(2);
   };
+  r.execution = "body_twist";  // moves like pull: the hand on top gives the box its twist
   skills::TrainingEntry tiny;
   tiny.state_nodes = 21, tiny.action_nodes = 3, tiny.iterations = 3, tiny.backups = 1;
   tiny.eps_v = tiny.eps_a = 1e-2, tiny.rmax_v = tiny.rmax_a = 10, tiny.sweeps = 3, tiny.top_k = 4;
@@ -121,4 +126,18 @@ TEST_CASE("a skill registered by a test is trained, stored, loaded and planned w
   // The subgoal is a free choice of the one step: CEM-MD puts it on the target (the value term is
   // at its maximum there too, the skill state being the start relative to it).
   CHECK(best.evaluation.final_error < d.geometry.success_error);
+
+  // Executed in MuJoCo: the planar kind's model asks for the skill's contact, the record's mapping
+  // (body_twist) makes it and runs the stored policy. A tiny policy need not reach the target; the
+  // step must run to its end without a fault.
+  std::map<std::string, policy::SkillModel> models;
+  models.emplace("slide", policy::load_skill_model(store, "slide"));
+  planner::ExecuteConfig ec;
+  ec.horizon_s = 5.0;
+  const planner::ExecutionResult ex = planner::execute_plan(d, lib, models, q, best, ec);
+  REQUIRE(ex.steps.size() == 1);
+  CHECK(ex.steps[0].skill == "slide");
+  CHECK(ex.failure.empty());
+  CHECK(std::isfinite(ex.steps[0].residual));
+  CHECK(ex.sim_s > 0.0);
 }

@@ -1,10 +1,15 @@
+#include <algorithm>
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include <catch2/catch.hpp>
 #include <mujoco/mujoco.h>
 
 #include "common/base/angles.hpp"
+#include "common/sim/skill_execution.hpp"
 #include "common/sim/world.hpp"
+#include "common/skills/registry.hpp"
 #include "common/skills/push.hpp"
 
 using namespace lsp;
@@ -170,4 +175,20 @@ TEST_CASE("bad scale factors and unsound states are reported", "[sim]") {
   sim::SceneSpec bad = box_scene();
   bad.object_size(1) = 0.0;
   CHECK_THROWS_WITH(sim::SimWorld(bad), Catch::Contains("object_size"));
+}
+
+TEST_CASE("each skill executes through the mapping its record names; an unknown mapping is an error", "[sim]") {
+  const std::vector<std::string> mappings = sim::execution_mappings();
+  for (const std::string& name : skills::skill_names()) {
+    const std::string& mapping = skills::skill_record(name).execution;
+    CHECK(std::find(mappings.begin(), mappings.end(), mapping) != mappings.end());
+    CHECK_NOTHROW(sim::skill_execution(name));
+  }
+  skills::SkillRecord r = skills::skill_record("pull");
+  r.name = "test_glide";
+  r.execution = "glide";
+  skills::register_skill(r);
+  REQUIRE_THROWS_WITH(sim::skill_execution("test_glide"),
+                      Catch::Contains("test_glide") && Catch::Contains("'glide'") && Catch::Contains("body_twist"));
+  REQUIRE_THROWS_WITH(sim::skill_execution("no_such_skill"), Catch::Contains("unknown skill 'no_such_skill'"));
 }

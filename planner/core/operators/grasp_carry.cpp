@@ -48,6 +48,22 @@ class GraspCarry final : public OperatorModel {
     *violation += viol;
   }
 
+  void execute(StepRobot& robot, const Scene&, const Eigen::VectorXd&, const Eigen::VectorXd& after) const override {
+    // The grasp is fixed in the object's frame: where the plan holds the object at the end, applied
+    // to where the object is now.
+    const skills::Pose6 object = pose6(after.data() + kOx);
+    const skills::Pose6 offset = skills::se3_in_frame(pose6(after.data() + kEx), object);
+    skills::SegmentGoal goal;
+    goal.body = skills::SegmentGoal::Body::hand;
+    goal.hand = robot.reachable_grasp(skills::se3_from_frame(offset, robot.object_at_start()));
+    robot.segment(goal, Approach::open_hand);
+    if (!robot.grip(false, 0.4)) return;
+    // Carry: the object, as it is really held, to where the plan has it.
+    goal.held = skills::SegmentGoal::Body::object;
+    goal.held_goal = object;
+    robot.segment(goal, Approach::none);
+  }
+
  private:
   std::string kind_ = "grasp_carry";
   std::vector<std::string> vars_ = {"x", "y", "z", "yaw"};

@@ -46,4 +46,11 @@ inline void set_pose(double* dst, const skills::Pose6& p) {
   for (int i = 0; i < 6; ++i) dst[i] = p(i);
 }
 
+/// The hook's pose on the table from its planar pose in configuration x (tool x, y, yaw).
+inline skills::Pose6 tool_pose6(const double* x, double table_z) {
+  skills::Pose6 t;
+  t << x[kTx], x[kTy], table_z, 0.0, 0.0, x[kTyaw];
+  return t;
+}
+
 }  // namespace lsp::planner::kinematics

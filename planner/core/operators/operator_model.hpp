@@ -2,7 +2,8 @@
 // OperatorModel: how one kind of operator (geometry.json "kind") moves the long-horizon configuration
 // — the subgoal variables it frees, the skill segments it evaluates, and `apply`: the kinematics of
 // the step, the skill state of each segment (through the skill record's Γ) and its switch-constraint
-// violations. One model per kind, each in its own file, registered by kind name.
+// violations — and `execute`: how a step of the kind runs on a robot. One model per kind, each in its
+// own file, registered by kind name.
 
 #include <memory>
 #include <optional>
@@ -13,6 +14,7 @@
 
 #include "common/skills/registry.hpp"
 #include "common/tt/grid.hpp"
+#include "planner/core/operators/step_robot.hpp"
 
 namespace lsp::planner {
 
@@ -86,6 +88,11 @@ class OperatorModel {
   /// the step's segments and adds the switch-constraint violation (m or rad) to *violation.
   virtual void apply(const StepBinding& step, const Scene& scene, const std::vector<SegmentBox>& boxes, const double* z,
                      double* x, const SegmentRows& out, double* violation) const = 0;
+  /// Executes one step of this kind on `robot`: its segments, their world goals (re-anchored to where
+  /// the object or hook really is) and the gripper, from the configurations planned before and after
+  /// the step (planner layout).
+  virtual void execute(StepRobot& robot, const Scene& scene, const Eigen::VectorXd& planned_before,
+                       const Eigen::VectorXd& planned_after) const = 0;
 };
 
 /// The model of `kind`; throws std::invalid_argument naming the kind and the allowed kinds.

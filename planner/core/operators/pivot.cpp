@@ -57,6 +57,13 @@ class Pivot final : public OperatorModel {
     *violation += viol;
   }
 
+  void execute(StepRobot& robot, const Scene&, const Eigen::VectorXd& before, const Eigen::VectorXd& after) const override {
+    skills::SegmentGoal goal;
+    goal.beta_goal = skills::rotation_about_x(pose6(before.data() + kOx), pose6(after.data() + kOx));
+    goal.pivot_start = robot.object_at_start();
+    robot.segment(goal, Approach::skill_contact);
+  }
+
  private:
   std::string kind_ = "pivot";
   std::vector<std::string> vars_ = {"beta_goal"};

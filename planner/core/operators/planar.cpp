@@ -80,6 +80,13 @@ class Planar final : public OperatorModel {
     *violation += viol;
   }
 
+  void execute(StepRobot& robot, const Scene&, const Eigen::VectorXd&, const Eigen::VectorXd& after) const override {
+    skills::SegmentGoal goal;
+    goal.body = skills::SegmentGoal::Body::object;
+    goal.planar << after(kOx), after(kOy), after(kOyaw);
+    robot.segment(goal, Approach::skill_contact);
+  }
+
  private:
   std::string kind_ = "planar";
   std::vector<std::string> vars_ = {"x", "y", "yaw"};

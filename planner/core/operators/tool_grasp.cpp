@@ -31,6 +31,18 @@ class ToolGrasp final : public OperatorModel {
     *violation += viol;
   }
 
+  void execute(StepRobot& robot, const Scene& sc, const Eigen::VectorXd&, const Eigen::VectorXd& after) const override {
+    const skills::Pose6 offset = skills::se3_in_frame(pose6(after.data() + kEx), tool_pose6(after.data(), sc.table_z));
+    const Eigen::Vector3d& t = robot.tool_at_start();
+    skills::Pose6 tool_now;
+    tool_now << t(0), t(1), sc.table_z, 0.0, 0.0, t(2);
+    skills::SegmentGoal goal;
+    goal.body = skills::SegmentGoal::Body::hand;
+    goal.hand = robot.reachable_grasp(skills::se3_from_frame(offset, tool_now));
+    robot.segment(goal, Approach::open_hand);
+    robot.grip(false, 0.4);
+  }
+
  private:
   std::string kind_ = "tool_grasp";
   std::vector<std::string> vars_ = {"s"};

@@ -45,6 +45,15 @@ class ToolPlace final : public OperatorModel {
     *violation += viol;
   }
 
+  void execute(StepRobot& robot, const Scene& sc, const Eigen::VectorXd&, const Eigen::VectorXd& after) const override {
+    skills::SegmentGoal goal;
+    goal.body = skills::SegmentGoal::Body::hand;
+    goal.hand = pose6(after.data() + kEx);
+    goal.held = skills::SegmentGoal::Body::tool;
+    goal.held_goal = tool_pose6(after.data(), sc.table_z);
+    robot.segment(goal, Approach::holding);
+  }
+
  private:
   std::string kind_ = "tool_place";
   std::vector<std::string> vars_ = {"angle"};

@@ -34,6 +34,13 @@ class ToolPull final : public OperatorModel {
     *violation += viol;
   }
 
+  void execute(StepRobot& robot, const Scene&, const Eigen::VectorXd&, const Eigen::VectorXd& after) const override {
+    skills::SegmentGoal goal;
+    goal.body = skills::SegmentGoal::Body::tool;
+    goal.planar << after(kTx), after(kTy), after(kTyaw);
+    robot.segment(goal, Approach::none);
+  }
+
  private:
   std::string kind_ = "tool_pull";
   std::vector<std::string> vars_ = {"distance"};

@@ -25,6 +25,14 @@ class ToolRelease final : public OperatorModel {
     set_pose(x + kEx, ET);
   }
 
+  void execute(StepRobot& robot, const Scene&, const Eigen::VectorXd&, const Eigen::VectorXd& after) const override {
+    if (!robot.grip(true, 0.3)) return;
+    skills::SegmentGoal goal;
+    goal.body = skills::SegmentGoal::Body::hand;
+    goal.hand = robot.reachable_grasp(pose6(after.data() + kEx));
+    robot.segment(goal, Approach::none);
+  }
+
  private:
   std::string kind_ = "tool_release";
   std::vector<std::string> vars_ = {};
