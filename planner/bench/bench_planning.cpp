@@ -67,40 +67,6 @@ std::vector<std::string> skills_for(const std::vector<planner::PlanningDomain>& 
   return {all.begin(), all.end()};
 }
 
-planner::Target random_target(const planner::DomainGeometry& g, std::mt19937_64& rng, bool flipped) {
-  using namespace planner;
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  // Always five draws, whatever the domain, so target k of a sequence depends only on the seed and k.
-  double r[5];
-  for (double& v : r) v = u(rng);
-  auto in = [](double z, double lo, double hi) { return lo + (hi - lo) * z; };
-  const double pi = lsp::kPi;
-  Target t;
-  t.value = g.initial;
-  t.scored = {kOx, kOy, kOz, kOroll, kOpitch, kOyaw};
-  Eigen::VectorXd& v = t.value;
-  // Which face ends up down after the flip: roll or pitch by +-pi/2.
-  const int rep = std::min(3, static_cast<int>(4 * r[4]));
-  auto flip = [&]() {
-    v(kOroll) = rep == 0 ? pi / 2 : rep == 2 ? -pi / 2 : 0.0;
-    v(kOpitch) = rep == 1 ? -pi / 2 : rep == 3 ? pi / 2 : 0.0;
-  };
-  if (g.domain == "npm") {
-    // The box rests on a side face after the flip: a roll stands its body y extent up, a pitch its x extent.
-    const double up = rep % 2 == 0 ? g.scene.object_size.y() : g.scene.object_size.x();
-    v(kOx) = in(r[0], 0.35, 0.65), v(kOy) = in(r[1], -0.1, 0.15), v(kOz) = 0.5 * up, v(kOyaw) = in(r[3], -pi, pi);
-    flip();
-  } else if (g.domain == "ppm") {
-    v(kOx) = in(r[0], 0.4, 0.6), v(kOy) = in(r[1], -0.15, 0.15), v(kOz) = in(r[2], 0.15, 0.3), v(kOyaw) = in(r[3], -pi, pi);
-    v(kOroll) = v(kOpitch) = 0.0;
-    if (flipped) flip();
-  } else {
-    v(kOx) = in(r[0], 0.35, 0.55), v(kOy) = in(r[1], -0.2, 0.2), v(kOz) = in(r[2], 0.1, 0.3), v(kOyaw) = in(r[3], -pi, pi);
-    v(kOroll) = v(kOpitch) = 0.0;
-  }
-  return t;
-}
-
 std::string join_actions(const std::vector<std::string>& actions) { return join(actions, "-"); }
 
 }  // namespace lsp::planner::bench

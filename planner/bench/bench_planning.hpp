@@ -1,7 +1,7 @@
 #pragma once
 // What the planning benchmarks (optimizers, planners, daemon) share: the default store and domain
 // locations, a store that has every skill the domains need (trained on the spot when missing), and
-// random geometric targets that need several skills.
+// the skeleton spelling of the tables (random targets: benchmark_data.hpp).
 
 #include <cstdint>
 #include <filesystem>
@@ -28,12 +28,6 @@ std::vector<std::string> ensure_store(const std::filesystem::path& dir, const st
 
 /// Every skill the given domains need (sorted, unique).
 std::vector<std::string> skills_for(const std::vector<planner::PlanningDomain>& domains);
-
-/// A random target of the object's full pose that needs several skills (consumes a fixed number of
-/// draws per call, so a target sequence depends only on the seed): NPM a flipped box standing away
-/// from the wall; PPM the cube held in the air, flat (`flipped` false: the edge family push/pull_edge
-/// then pick_edge) or flipped (the pivot family); PM the block held in the air within reach.
-planner::Target random_target(const planner::DomainGeometry& g, std::mt19937_64& rng, bool flipped = true);
 
 /// The skeleton written as its lifted actions joined by '-', e.g. "push_wall-pivot-pull_center".
 std::string join_actions(const std::vector<std::string>& actions);

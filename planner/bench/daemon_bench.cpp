@@ -26,6 +26,7 @@
 #include "planner/bench/load_generator.hpp"
 #include "planner/rpc/rpc_client.hpp"
 #include "planner/bench/bench_planning.hpp"
+#include "planner/bench/benchmark_data.hpp"
 #include "common/report/bench_report.hpp"
 #include "planner/bench/commands.hpp"
 
@@ -149,7 +150,11 @@ nlohmann::json pose(const Eigen::VectorXd& v, int first) {
 
 void run(const DaemonConfig& cfg) {
   std::vector<planner::PlanningDomain> domains;
-  for (const auto& name : bench::domain_names()) domains.push_back(planner::load_planning_domain(cfg.domains / name));
+  std::vector<bench::TargetRanges> ranges;
+  for (const auto& name : bench::domain_names()) {
+    domains.push_back(planner::load_planning_domain(cfg.domains / name));
+    ranges.push_back(bench::load_benchmarks(cfg.domains / name).targets);
+  }
   bench::ensure_store(cfg.store, bench::skills_for(domains), cfg.train_profile, cfg.seed);
 
   TempDir tmp;
@@ -161,8 +166,9 @@ void run(const DaemonConfig& cfg) {
   // Targets are drawn from the client's own generator: thread-safe, and reproducible per (seed, client).
   bool converge = true;
   const planner::RequestMaker make = [&](int client, int index, std::mt19937_64& rng) {
-    const planner::PlanningDomain& d = domains[static_cast<size_t>(client + index) % domains.size()];
-    const planner::Target t = bench::random_target(d.geometry, rng, index % 2 == 0);
+    const std::size_t k = static_cast<size_t>(client + index) % domains.size();
+    const planner::PlanningDomain& d = domains[k];
+    const planner::Target t = bench::random_target(ranges[k], d.geometry, rng, index % 2 == 0);
     nlohmann::json params = {{"domain", d.name},
                              {"target", {{"object", pose(t.value, planner::kOx)}}},
                              {"solutions", cfg.solutions},

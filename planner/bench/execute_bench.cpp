@@ -25,6 +25,7 @@
 #include "common/base/angles.hpp"
 #include "common/report/bench_report.hpp"
 #include "planner/bench/bench_planning.hpp"
+#include "planner/bench/benchmark_data.hpp"
 #include "planner/bench/commands.hpp"
 #include "planner/core/planner.hpp"
 #include "planner/execution/plan_execution.hpp"
@@ -141,6 +142,7 @@ std::vector<std::string> row_of(const std::string& domain, int target, const std
 void run_domain(const ExecuteBenchConfig& cfg, const PlanningDomain& d, const SkillLibrary& library,
                 const std::map<std::string, policy::SkillModel>& models, DomainRows& rows) {
   const double mass = scene_spec(d.geometry).physics.object_mass_kg;
+  const bench::TargetRanges ranges = bench::load_benchmarks(cfg.domains / d.name).targets;
   std::mt19937_64 rng(cfg.seed);
   const auto t0 = std::chrono::steady_clock::now();
   int done_now = 0, total_now = 0;
@@ -148,8 +150,8 @@ void run_domain(const ExecuteBenchConfig& cfg, const PlanningDomain& d, const Sk
     for (const auto& c : cfg.conditions)
       for (bool on : {true, false}) total_now += !rows.has(i, c, on);
   for (int i = 0; i < cfg.targets; ++i) {
-    // The planners benchmark's targets: PPM alternates flat and flipped ones.
-    const Target target = bench::random_target(d.geometry, rng, i % 2 == 0);
+    // The planners benchmark's targets: a "variant" domain (PPM) alternates flat and flipped ones.
+    const Target target = bench::random_target(ranges, d.geometry, rng, i % 2 == 0);
     bool missing = false;
     for (const auto& c : cfg.conditions)
       for (bool on : {true, false}) missing = missing || !rows.has(i, c, on);

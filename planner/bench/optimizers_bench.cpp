@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -22,6 +21,7 @@
 #include "planner/core/optimizer.hpp"
 #include "planner/core/planner.hpp"
 #include "planner/bench/bench_planning.hpp"
+#include "planner/bench/benchmark_data.hpp"
 #include "common/report/bench_report.hpp"
 #include "planner/bench/commands.hpp"
 
@@ -43,22 +43,6 @@ struct OptimizersConfig {
   int threads = 1;
   std::string csv, svg;
 };
-
-// The skeleton of a domain whose subgoals are optimised: its benchmarks.json's optimizers_skeleton.
-std::vector<std::string> skeleton_of(const std::filesystem::path& domain_dir) {
-  const std::filesystem::path file = domain_dir / "benchmarks.json";
-  std::ifstream in(file);
-  if (!in) throw std::runtime_error("cannot read '" + file.string() + "' (the domain's benchmark data)");
-  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
-  if (j.is_discarded() || !j.is_object() || !j.contains("optimizers_skeleton") || !j["optimizers_skeleton"].is_array())
-    throw std::runtime_error("'" + file.string() + "': expected an object with optimizers_skeleton, an array of action names");
-  std::vector<std::string> actions;
-  for (const auto& a : j["optimizers_skeleton"]) {
-    if (!a.is_string()) throw std::runtime_error("'" + file.string() + "': optimizers_skeleton: expected action names, got " + a.dump());
-    actions.push_back(a.get<std::string>());
-  }
-  return actions;
-}
 
 // Paper Table II: error mean/std, time mean/std (s); TTGO time = approximation, plus inference.
 struct PaperRow {
@@ -103,11 +87,12 @@ void run(const OptimizersConfig& cfg) {
   // domain -> optimizer -> per-init values
   std::map<std::string, std::map<std::string, std::vector<double>>> err, sec, approx, infer;
   for (const auto& d : domains) {
-    const std::vector<std::string> actions = skeleton_of(cfg.domains / d.name);
+    const bench::BenchmarkData data = bench::load_benchmarks(cfg.domains / d.name);
+    const std::vector<std::string>& actions = data.optimizers_skeleton;
     const std::string skel = bench::join_actions(actions);
     std::mt19937_64 rng(cfg.seed);
     for (int i = 0; i < cfg.inits; ++i) {
-      const planner::Target target = bench::random_target(d.geometry, rng, true);
+      const planner::Target target = bench::random_target(data.targets, d.geometry, rng, true);
       planner::SkeletonObjective objective(d.geometry, library, actions, d.geometry.initial, target);
       const std::uint64_t seed = cfg.seed * 1000003u + static_cast<std::uint64_t>(i);
       for (const auto& m : methods) {

@@ -30,6 +30,7 @@
 #include "planner/core/planner.hpp"
 #include "planner/core/verification.hpp"
 #include "planner/bench/bench_planning.hpp"
+#include "planner/bench/benchmark_data.hpp"
 #include "common/report/bench_report.hpp"
 #include "planner/bench/commands.hpp"
 
@@ -170,10 +171,11 @@ void run(const PlannersConfig& cfg) {
   std::map<std::string, std::map<std::string, std::vector<RunOutcome>>> out;  // domain -> method -> per target
   for (const auto& d : domains) {
     if (!d.task.goal) throw std::runtime_error("domain '" + d.name + "': problem.pddl has no :goal (the STAP baseline needs one)");
+    const bench::TargetRanges ranges = bench::load_benchmarks(cfg.domains / d.name).targets;
     std::mt19937_64 rng(cfg.seed);
     for (int i = 0; i < cfg.targets; ++i) {
-      // PPM alternates flat targets (edge family) and flipped ones (pivot family); the others ignore it.
-      const planner::Target target = bench::random_target(d.geometry, rng, i % 2 == 0);
+      // A "variant" domain (PPM) alternates flat targets (edge family) and flipped ones (pivot family).
+      const planner::Target target = bench::random_target(ranges, d.geometry, rng, i % 2 == 0);
       for (const auto& m : methods) {
         planner::PlanQuery q;
         q.initial = d.geometry.initial;

@@ -2,7 +2,7 @@
 lsp_add_test(test_planner_pddl SOURCES test_pddl.cpp LIBS lsp_pddl)
 target_compile_definitions(test_planner_pddl PRIVATE LSP_DOMAINS_DIR="${PROJECT_SOURCE_DIR}/models/domains")
 foreach(part geometry optimizer mcts lsp request verification service bench folded symbolic_start)
-  lsp_add_test(test_planner_${part} SOURCES test_${part}.cpp LIBS lsp_planner)
+  lsp_add_test(test_planner_${part} SOURCES test_${part}.cpp LIBS lsp_planner lsp_bench_data)
   target_compile_definitions(test_planner_${part} PRIVATE LSP_DOMAINS_DIR="${PROJECT_SOURCE_DIR}/models/domains")
 endforeach()
 

@@ -91,45 +91,20 @@ inline SkillLibrary synthetic_library() {
 
 #include <random>
 
+#include "common/base/text.hpp"
+#include "planner/bench/benchmark_data.hpp"
 #include "planner/core/geometry.hpp"
+#include "planner/core/planner.hpp"
 
 namespace lsp::planner::test {
 
 /// Operator or action names joined with '-' (the skeleton families' spelling).
-inline std::string join(const std::vector<std::string>& v) {
-  std::string s;
-  for (const auto& x : v) s += (s.empty() ? "" : "-") + x;
-  return s;
-}
+inline std::string join(const std::vector<std::string>& v) { return lsp::join(v, "-"); }
 
-/// A random target of the object's full pose that needs several skills: NPM a flipped box standing
-/// away from the wall; PPM the cube held in the air, flat (edge family) or flipped (flip family);
-/// PM the block held in the air within reach. flipped selects the PPM variant.
-inline Target random_target(const DomainGeometry& g, std::mt19937_64& rng, bool flipped = true) {
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  auto in = [&](double lo, double hi) { return lo + (hi - lo) * u(rng); };
-  const double pi = lsp::kPi;
-  Target t;
-  t.value = g.initial;
-  t.scored = {kOx, kOy, kOz, kOroll, kOpitch, kOyaw};
-  Eigen::VectorXd& v = t.value;
-  const int rep = static_cast<int>(4 * u(rng)) % 4;
-  auto flip = [&]() {
-    v(kOroll) = rep == 0 ? pi / 2 : rep == 2 ? -pi / 2 : 0.0;
-    v(kOpitch) = rep == 1 ? -pi / 2 : rep == 3 ? pi / 2 : 0.0;
-  };
-  if (g.domain == "npm") {
-    v(kOx) = in(0.35, 0.65), v(kOy) = in(-0.1, 0.15), v(kOz) = 0.06, v(kOyaw) = in(-pi, pi);
-    flip();
-  } else if (g.domain == "ppm") {
-    v(kOx) = in(0.4, 0.6), v(kOy) = in(-0.15, 0.15), v(kOz) = in(0.15, 0.3), v(kOyaw) = in(-pi, pi);
-    v(kOroll) = v(kOpitch) = 0.0;
-    if (flipped) flip();
-  } else {
-    v(kOx) = in(0.35, 0.55), v(kOy) = in(-0.2, 0.2), v(kOz) = in(0.1, 0.3), v(kOyaw) = in(-pi, pi);
-    v(kOroll) = v(kOpitch) = 0.0;
-  }
-  return t;
+/// A random target of domain `d` from its benchmarks.json (the benchmarks' targets); `flipped`
+/// selects the variant of a domain whose targets alternate (PPM: flipped or flat).
+inline Target random_target(const PlanningDomain& d, std::mt19937_64& rng, bool flipped = true) {
+  return bench::random_target(bench::load_benchmarks(domains_dir() + "/" + d.name).targets, d.geometry, rng, flipped);
 }
 
 }  // namespace lsp::planner::test

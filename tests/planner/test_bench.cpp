@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <ctime>
+#include <fstream>
 #include <map>
 #include <random>
 #include <set>
@@ -16,6 +17,7 @@
 
 #include "planner/core/planner.hpp"
 #include "planner_fixtures.hpp"
+#include "tests/temp_dir.hpp"
 
 using namespace lsp::planner;
 
@@ -67,7 +69,7 @@ TEST_CASE("planner benchmark: families, final error, time to first solution", "[
     for (int i = 0; i < targets; ++i) {
       PlanQuery q;
       q.initial = d.geometry.initial;
-      q.target = test::random_target(d.geometry, rng, i % 2 == 0);
+      q.target = test::random_target(d, rng, i % 2 == 0);
       q.symbolic_init = d.task.init;
       q.seed = static_cast<std::uint64_t>(i);
       if (solutions_env && *solutions_env) q.solutions = std::max(1, std::atoi(solutions_env));
@@ -92,4 +94,32 @@ TEST_CASE("planner benchmark: families, final error, time to first solution", "[
               << "); best solution's final error median " << median(err) << " (max " << *std::max_element(err.begin(), err.end())
               << "), every solution's max " << *std::max_element(all_err.begin(), all_err.end()));
   }
+}
+
+TEST_CASE("benchmark targets come from each domain's benchmarks.json", "[planner][bench_data]") {
+  for (const char* name : {"npm", "ppm", "pm"}) {
+    const PlanningDomain d = load_planning_domain(test::domains_dir() + "/" + name);
+    const bench::BenchmarkData data = bench::load_benchmarks(test::domains_dir() + "/" + name);
+    CHECK_FALSE(data.optimizers_skeleton.empty());
+    std::mt19937_64 rng(7);
+    for (int i = 0; i < 20; ++i) {
+      const Target t = bench::random_target(data.targets, d.geometry, rng, i % 2 == 0);
+      CHECK(t.value(kOx) >= data.targets.x_m[0]);
+      CHECK(t.value(kOx) <= data.targets.x_m[1]);
+      CHECK(t.value(kOyaw) >= data.targets.yaw_rad[0]);
+      CHECK(t.value(kOyaw) <= data.targets.yaw_rad[1]);
+      const bool flat = t.value(kOroll) == 0.0 && t.value(kOpitch) == 0.0;
+      if (data.targets.flip == bench::TargetRanges::Flip::never) CHECK(flat);
+      if (data.targets.flip == bench::TargetRanges::Flip::always) CHECK_FALSE(flat);
+      if (data.targets.flip == bench::TargetRanges::Flip::variant) CHECK(flat == (i % 2 != 0));
+    }
+  }
+  lsp::test::TempDir dir;
+  std::ofstream(dir / "benchmarks.json")
+      << R"({"optimizers_skeleton": ["a"], "random_targets": {"x_m": [0, 1], "y_m": [0, 1], "z_m": "resting", "yaw_rad": ["-pi", "pi"], "flip": "sometimes"}})";
+  REQUIRE_THROWS_WITH(bench::load_benchmarks(dir.path()),
+                      Catch::Contains("benchmarks.json") && Catch::Contains("random_targets.flip") && Catch::Contains("always, never, variant"));
+  std::ofstream(dir / "benchmarks.json")
+      << R"({"optimizers_skeleton": ["a"], "random_targets": {"x_m": [1, 0], "y_m": [0, 1], "z_m": "resting", "yaw_rad": [0, 1], "flip": "never"}})";
+  REQUIRE_THROWS_WITH(bench::load_benchmarks(dir.path()), Catch::Contains("random_targets.x_m") && Catch::Contains("lo <= hi"));
 }

@@ -43,7 +43,7 @@ TEST_CASE("LSP finds the paper's skeleton families on random targets", "[lsp]") 
     std::mt19937_64 rng(7);
     std::set<std::string> found;
     for (int trial = 0; trial < 4; ++trial) {
-      const Target t = test::random_target(d.geometry, rng, trial % 2 == 0);
+      const Target t = test::random_target(d, rng, trial % 2 == 0);
       const auto t0 = std::chrono::steady_clock::now();
       const PlanResult r = plan(d, lib, query_for(d, t, 11 + trial));
       const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -66,7 +66,7 @@ TEST_CASE("the same seed gives the same plan", "[lsp]") {
   const auto lib = test::synthetic_library();
   const PlanningDomain d = load_planning_domain(test::domains_dir() + "/ppm");
   std::mt19937_64 rng(3);
-  const Target t = test::random_target(d.geometry, rng, false);
+  const Target t = test::random_target(d, rng, false);
   const PlanResult a = plan(d, lib, query_for(d, t, 5)), b = plan(d, lib, query_for(d, t, 5));
   REQUIRE(a.solutions.size() == b.solutions.size());
   for (std::size_t i = 0; i < a.solutions.size(); ++i) {
@@ -81,7 +81,7 @@ TEST_CASE("STAP needs the symbolic goal and finds a feasible but not better solu
   const auto lib = test::synthetic_library();
   const PlanningDomain d = load_planning_domain(test::domains_dir() + "/npm");
   std::mt19937_64 rng(21);
-  const Target t = test::random_target(d.geometry, rng);
+  const Target t = test::random_target(d, rng);
   PlanQuery q = query_for(d, t, 1);
   q.search = "stap";
   REQUIRE_THROWS_WITH(plan(d, lib, q), Catch::Contains("symbolic_goal"));
@@ -117,7 +117,7 @@ TEST_CASE("a skill library loads from a store directory", "[lsp]") {
   for (const auto& s : need) lsp::store::save_model(lsp::store::model_path(dir, s), test::synthetic_model(s));
   const SkillLibrary lib = load_skill_library(dir, need);
   std::mt19937_64 rng(8);
-  const PlanResult r = plan(d, lib, query_for(d, test::random_target(d.geometry, rng), 2));
+  const PlanResult r = plan(d, lib, query_for(d, test::random_target(d, rng), 2));
   CHECK_FALSE(r.solutions.empty());
   REQUIRE_THROWS_WITH(load_skill_library(dir, {"pick"}), Catch::Contains("pick"));
   fs::remove_all(dir);
@@ -127,7 +127,7 @@ TEST_CASE("a stop request or a passed deadline ends the search as a timeout", "[
   const auto lib = test::synthetic_library();
   const PlanningDomain d = load_planning_domain(test::domains_dir() + "/npm");
   std::mt19937_64 rng(5);
-  PlanQuery q = query_for(d, test::random_target(d.geometry, rng), 1);
+  PlanQuery q = query_for(d, test::random_target(d, rng), 1);
   PlannerConfig c;
   c.stop = [] { return true; };
   const PlanResult r = plan(d, lib, q, c);
@@ -144,7 +144,7 @@ TEST_CASE("Pausing CEM at the first good-enough subgoals leaves the returned pla
   for (const std::string name : {"npm", "pm"}) {
     const PlanningDomain d = load_planning_domain(test::domains_dir() + "/" + name);
     std::mt19937_64 rng(3);
-    const PlanQuery q = query_for(d, test::random_target(d.geometry, rng, true), 5);
+    const PlanQuery q = query_for(d, test::random_target(d, rng, true), 5);
     PlannerConfig paused, whole;
     whole.first_solution_error = 0.0;
     const PlanResult a = plan(d, lib, q, paused), b = plan(d, lib, q, whole);
@@ -163,7 +163,7 @@ TEST_CASE("converge = false returns the paused subgoals: within 0.01 of the targ
   for (const std::string name : {"npm", "ppm", "pm"}) {
     const PlanningDomain d = load_planning_domain(test::domains_dir() + "/" + name);
     std::mt19937_64 rng(4);
-    PlanQuery q = query_for(d, test::random_target(d.geometry, rng, true), 9);
+    PlanQuery q = query_for(d, test::random_target(d, rng, true), 9);
     const PlanResult converged = plan(d, lib, q);
     q.converge = false;
     const PlanResult first = plan(d, lib, q);

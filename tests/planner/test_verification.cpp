@@ -31,7 +31,7 @@ TEST_CASE("a PM plan verifies under proportional policies, a late push breaks it
   std::mt19937_64 rng(4);
   PlanQuery q;
   q.initial = d.geometry.initial;
-  q.target = test::random_target(d.geometry, rng);
+  q.target = test::random_target(d, rng);
   q.symbolic_init = d.task.init;
   q.seed = 2;
   const PlanResult r = plan(d, lib, q);
