@@ -3,6 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "common/store/value_units.hpp"
+
 namespace lsp::policy {
 namespace {
 
@@ -13,6 +15,7 @@ namespace {
 }  // namespace
 
 SkillModel skill_model_from(const store::Model& m) {
+  store::require_reward_values(m);
   const nlohmann::json& meta = m.metadata;
   if (!meta.contains("skill_parameters") || !meta["skill_parameters"].is_object())
     fail(m.skill, "metadata has no object 'skill_parameters' (the simulator cannot be rebuilt)");
@@ -37,10 +40,11 @@ SkillModel skill_model_from(const store::Model& m) {
     fail(m.skill, std::string("tensor 'advantage' is not a usable policy model: ") + e.what());
   }
   out.value = v.tt;
-  if (meta.contains("value_scale")) {
-    out.value_scale = meta["value_scale"].get<double>();
-    if (!(out.value_scale > 0.0) || !std::isfinite(out.value_scale))
-      fail(m.skill, "metadata 'value_scale' = " + meta["value_scale"].dump() + " must be finite and > 0");
+  out.policy_value = v.tt;
+  if (m.tensors.count("policy_value")) {
+    const store::NamedTT& pv = m.tensor("policy_value");
+    if (!(pv.grid == out.skill->state_grid())) fail(m.skill, "tensor 'policy_value' grid differs from the skill's state grid");
+    out.policy_value = pv.tt;
   }
   out.metadata = meta;
   return out;

@@ -5,8 +5,10 @@
 //
 // Store contract (written by lsp-train, see trainer/ttpi/skill_store.hpp): tensors "value" (state grid)
 // and "advantage" (state x action grid, the policy model as used at query time: shifted positive and
-// right-orthogonalised); metadata keys "skill_parameters" (Skill::parameters()), "policy" {"top_k", "refine"},
-// "value_scale" (Rc ~= value_scale * V, in reward units), plus training config and metrics.
+// right-orthogonalised), optionally "policy_value" (the V the policy's lookahead uses, when it is not
+// "value": the policy was evaluated once more after training); metadata keys "skill_parameters" (Skill::parameters()), "policy" {"top_k", "refine"},
+// "value_units" = "reward" (V is the discounted return of paper Eq. 14 in the skill's reward units, so
+// every consumer can sum values of different skills as they are), plus training config and metrics.
 
 #include <filesystem>
 #include <memory>
@@ -24,22 +26,22 @@ namespace lsp::policy {
 
 struct SkillModel {
   std::unique_ptr<skills::Skill> skill;
-  /// V over skill->state_grid(), in TTPI's units (dt-scaled, normalised reward).
+  /// V over skill->state_grid(): the discounted return of the policy (paper Eq. 14), reward units.
   tt::TensorTrain value;
+  /// The V the policy's lookahead uses (tensor "policy_value"; "value" when the store has none).
+  tt::TensorTrain policy_value;
   TtPolicy policy;
-  /// Rc ~= value_scale * V (Rc the discounted return in reward units, paper Eq. 14).
-  double value_scale = 1.0;
   nlohmann::json metadata;
 
   /// V at continuous states (N x state dims), interpolated, clamped to the box.
   Eigen::VectorXd value_at(const tt::PointBatch& x) const { return value.eval(skill->state_grid(), x); }
   /// The policy as trained: refined by one-step lookahead with this skill and V when the model says so
   /// (metadata policy.refine). Refers to this object: keep it alive and in place while using it.
-  PolicyFunction policy_function() const { return policy.function({skill.get(), &value, value_scale}); }
+  PolicyFunction policy_function() const { return policy.function({skill.get(), &policy_value}); }
 };
 
 /// Rebuilds a SkillModel from a loaded store model. Throws store::StoreError naming the skill and the
-/// problem when metadata is missing or the stored grids differ from the rebuilt skill's grids.
+/// problem when metadata is missing, V is not in reward units (store::require_reward_values) or the stored grids differ from the rebuilt skill's grids.
 SkillModel skill_model_from(const store::Model& model);
 
 /// load_skill(dir, skill, {"value", "advantage"}) then skill_model_from().

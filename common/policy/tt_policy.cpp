@@ -87,8 +87,6 @@ void TtPolicy::check_lookahead(const Lookahead& look) const {
   if (!(look.skill->state_grid() == state_grid_) || !(look.skill->action_grid() == action_grid_))
     throw std::invalid_argument("TtPolicy: lookahead skill '" + look.skill->name() + "' has other grids than the policy");
   if (look.value->sizes() != state_grid_.sizes()) throw std::invalid_argument("TtPolicy: lookahead value does not match the state grid");
-  if (!(look.value_scale > 0.0) || !std::isfinite(look.value_scale))
-    throw std::invalid_argument("TtPolicy: lookahead value_scale = " + std::to_string(look.value_scale) + " must be finite and > 0");
 }
 
 void TtPolicy::refine(const tt::PointBatch& x, const tt::TopKResult& top, const Lookahead& look, tt::PointBatch& u) const {
@@ -101,7 +99,7 @@ void TtPolicy::refine(const tt::PointBatch& x, const tt::TopKResult& top, const 
   Eigen::VectorXd r(n * k);
   look.skill->reward(xs, us, r);
   look.skill->step(xs, us, xn);
-  const Eigen::VectorXd q = r + (look.skill->gamma() * look.value_scale) * look.value->eval(state_grid_, xn);
+  const Eigen::VectorXd q = r + look.skill->gamma() * look.value->eval(state_grid_, xn);
   u.resize(n, action_grid_.dims());
   for (Eigen::Index p = 0; p < n; ++p) {
     Eigen::Index j = 0;

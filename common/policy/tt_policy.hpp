@@ -28,16 +28,14 @@ struct TtPolicyConfig {
 };
 
 /// What the local refinement needs: the simulator and the value function. Among the top-k candidates
-/// of the TT search, the action maximising Q(s, a) = r(s, a) + gamma value_scale V(f(s, a)) (reward
-/// units) is chosen. Why: the TT policy interpolates A in the state, and between two nodes the
+/// of the TT search, the action maximising Q(s, a) = r(s, a) + gamma V(f(s, a)) (V in reward units,
+/// as TTPI stores it) is chosen. Why: the TT policy interpolates A in the state, and between two nodes the
 /// interpolated A can prefer "stop" although every node of the cell prefers moving towards the goal
 /// from inside it (A at the goal node penalises any motion); the lookahead evaluates V exactly where
 /// the step lands. The pointers are not owned and must outlive the policy function.
 struct Lookahead {
   const skills::Skill* skill = nullptr;
   const tt::TensorTrain* value = nullptr;
-  /// Rc ~= value_scale * V; > 0.
-  double value_scale = 1.0;
 };
 
 class TtPolicy {

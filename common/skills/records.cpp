@@ -43,6 +43,18 @@ TrainingEntry entry(int state_nodes, int action_nodes, int iterations, int backu
   return e;
 }
 
+// V^pi of every policy (docs/decisions/values.md): one-step backups until the bound on |V - V^pi| is
+// 1 % of V's range, and the kept policy evaluated once more with 64-step backups.
+TrainingEntry evaluated(TrainingEntry e) {
+  e.backups = 1000, e.evaluation_tolerance = 1e-2, e.final_backups = 1000, e.final_steps = 64;
+  return e;
+}
+// One backup per iteration (more diverged for push and pick), the kept policy evaluated at the end.
+TrainingEntry finally_evaluated(TrainingEntry e) {
+  e.evaluation_tolerance = 1e-2, e.final_backups = 1000, e.final_steps = 64;
+  return e;
+}
+
 SkillRecord push_record() {
   SkillRecord r;
   r.name = "push";
@@ -57,11 +69,14 @@ SkillRecord push_record() {
   r.phi = se2_phi;
   r.contact_columns = {3, 4, 5};
   r.execution = "pusher_face";
-  // push (not tiny): V rounded at 4e-4, patience 5, pose nodes graded towards the goal.
-  TrainingEntry quick = entry(21, 3, 22, 1, 1.5e-3, 1.5e-3, 100, 100, 4, 36, 800, 128, 200);
+  // push (not tiny): V rounded at 4e-4 and to rank <= 20, patience 5, pose nodes graded towards the
+  // goal. No final evaluation yet: its 64-step backups through the all-action lookahead cost more
+  // than the training (docs/decisions/values.md), so push's V is the truncated return.
+  TrainingEntry quick = entry(21, 3, 22, 1, 1.5e-3, 1.5e-3, 100, 100, 4, 36, 800, 128, 1000);
   TrainingEntry paper = entry(21, 3, 30, 1, 1.5e-3, 1.5e-3, 100, 100, 5, 36, 800, 128, 1000);
   for (TrainingEntry* e : {&quick, &paper}) {
     e->value_round = 4e-4;
+    e->value_rank = 20;
     e->stop_patience = 5;
     for (const char* a : {"x", "y", "theta"}) e->skill_overrides["state_grid"][a]["grading"] = 2.0;
   }
@@ -79,8 +94,9 @@ SkillRecord pivot_record() {
   r.gamma = [](const double* start, const double* goal, double* out) { out[0] = start[0], out[1] = goal[0]; };
   r.phi = [](const double* state, const double*, double* out) { out[0] = state[0]; };
   r.execution = "wall_pivot";
-  r.training = profiles(entry(11, 5, 3, 1, 1e-2, 1e-2, 10, 10, 3, 4, 200, 32, 64), entry(31, 11, 10, 3, 1e-3, 1e-3, 30, 30, 4, 10, 200, 64, 200),
-                        entry(51, 21, 20, 3, 1e-4, 1e-4, 60, 60, 5, 10, 200, 64, 1000));
+  r.training = profiles(evaluated(entry(11, 5, 3, 1, 1e-2, 1e-2, 10, 10, 3, 4, 200, 32, 64)),
+                        evaluated(entry(31, 11, 10, 1, 1e-3, 1e-3, 30, 30, 4, 10, 200, 64, 1000)),
+                        evaluated(entry(51, 21, 20, 1, 1e-4, 1e-4, 60, 60, 5, 10, 200, 64, 1000)));
   return r;
 }
 
@@ -94,8 +110,9 @@ SkillRecord pull_record() {
   r.gamma = se2_gamma;
   r.phi = se2_phi;
   r.execution = "body_twist";
-  r.training = profiles(entry(21, 3, 3, 1, 1e-2, 1e-2, 10, 10, 3, 4, 300, 32, 64), entry(21, 5, 10, 3, 3e-3, 3e-3, 30, 30, 4, 10, 300, 64, 200),
-                        entry(31, 5, 20, 3, 1e-3, 1e-3, 60, 60, 5, 10, 300, 64, 1000));
+  r.training = profiles(evaluated(entry(21, 3, 3, 1, 1e-2, 1e-2, 10, 10, 3, 4, 300, 32, 64)),
+                        evaluated(entry(21, 5, 10, 1, 3e-3, 3e-3, 30, 30, 4, 10, 300, 64, 1000)),
+                        evaluated(entry(31, 5, 20, 1, 1e-3, 1e-3, 60, 60, 5, 10, 300, 64, 1000)));
   return r;
 }
 
@@ -110,8 +127,10 @@ SkillRecord pose_record(const std::string& name) {
   r.gamma = se3_gamma;
   r.phi = se3_phi;
   r.execution = "hand_pose";
-  r.training = profiles(entry(21, 3, 2, 1, 3e-3, 3e-3, 16, 16, 4, 4, 300, 32, 64), entry(21, 3, 10, 1, 3e-3, 3e-3, 30, 30, 4, 10, 300, 64, 200),
-                        entry(21, 3, 12, 1, 3e-3, 3e-3, 30, 30, 4, 10, 300, 64, 1000));
+  // tiny: no final evaluation (its 64-step backups would cost the tests minutes).
+  r.training = profiles(entry(21, 3, 2, 1, 3e-3, 3e-3, 16, 16, 4, 4, 300, 32, 64),
+                        finally_evaluated(entry(21, 3, 10, 1, 3e-3, 3e-3, 30, 30, 4, 10, 300, 64, 1000)),
+                        finally_evaluated(entry(21, 3, 12, 1, 3e-3, 3e-3, 30, 30, 4, 10, 300, 64, 1000)));
   return r;
 }
 

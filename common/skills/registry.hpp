@@ -32,8 +32,15 @@ struct TrainingEntry {
   int horizon = 300;      ///< rollout steps (validation and evaluation)
   int validation_starts = 64;
   int eval_starts = 200;  ///< evaluation after training (stored metrics)
-  /// Unset: the TTPI defaults.
+  /// Policy evaluation: an iteration's backups stop once the bound on |V - V^pi| is at most this
+  /// fraction of V's range (0: always `backups` backups); [0, 1).
+  double evaluation_tolerance = 0.0;
+  /// Final evaluation of the kept policy: most backups (0 = none) of final_steps steps each.
+  int final_backups = 0;
+  int final_steps = 64;
+  /// Unset: the TTPI defaults (value_rank: no cap).
   std::optional<double> value_round;
+  std::optional<int> value_rank;
   std::optional<int> stop_patience;
   /// Extra skill overrides merged over the node counts (format of Skill::parameters()).
   nlohmann::json skill_overrides = nlohmann::json::object();

@@ -12,6 +12,7 @@
 #include <spdlog/spdlog.h>
 
 #include "common/base/text.hpp"
+#include "common/store/value_units.hpp"
 #include "planner/core/optimizer.hpp"
 #include "planner/core/search_registry.hpp"
 
@@ -243,7 +244,10 @@ std::vector<std::string> required_skills(const DomainGeometry& geometry) {
 
 SkillLibrary load_skill_library(const std::filesystem::path& dir, const std::vector<std::string>& skills) {
   SkillLibrary lib;
-  for (const auto& s : skills) lib[s] = store::load_skill(dir, s, {"value"});
+  for (const auto& s : skills) {
+    lib[s] = store::load_skill(dir, s, {"value"});
+    store::require_reward_values(lib[s]);
+  }
   return lib;
 }
 

@@ -4,6 +4,7 @@
 #include <set>
 
 #include "common/base/text.hpp"
+#include "common/store/value_units.hpp"
 #include "planner/core/explanation.hpp"
 #include "planner/core/verification.hpp"
 
@@ -74,6 +75,12 @@ std::shared_ptr<const PlanService> make_plan_service(const std::vector<store::Mo
                                                      const std::vector<std::filesystem::path>& domain_dirs) {
   auto s = std::make_shared<PlanService>();
   for (const auto& m : models) {
+    try {
+      store::require_reward_values(m);
+    } catch (const std::exception& e) {
+      s->skipped.push_back(std::string("skill '") + m.skill + "': " + e.what());
+      continue;
+    }
     s->library[m.skill] = m;
     try {
       s->models.emplace(m.skill, policy::skill_model_from(m));

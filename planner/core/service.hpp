@@ -28,7 +28,8 @@ struct PlanService {
   std::vector<std::string> skipped;
 };
 
-/// Builds the service: every model goes into the library, and into `models` when a policy can be rebuilt
+/// Builds the service: every model whose V is in reward units (store/value_units.hpp) goes into the
+/// library, and into `models` when a policy can be rebuilt
 /// from it; every directory with domain.pddl, problem.pddl and geometry.json becomes a domain. Failures
 /// are listed in `skipped`, never thrown.
 std::shared_ptr<const PlanService> make_plan_service(const std::vector<store::Model>& models,

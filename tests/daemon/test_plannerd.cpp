@@ -412,7 +412,7 @@ TEST_CASE("skills serves the store's models; a corrupt model fails reload and st
   model.skill = "push";
   const lsp::tt::Grid grid({lsp::tt::Axis::continuous("x", -1.0, 1.0, 5), lsp::tt::Axis::categorical("face", {0, 1, 2, 3})});
   model.tensors["value"] = {grid, lsp::tt::TensorTrain::constant({5, 4}, 1.0)};
-  model.metadata = {{"metrics", {{"success_rate", 0.96}}}, {"dt", 0.01}};
+  model.metadata = {{"metrics", {{"success_rate", 0.96}}}, {"dt", 0.01}, {"value_units", "reward"}};
   lsp::store::save_model(lsp::store::model_path(store, "push"), model);
 
   Daemon d(dir, dir.file("d.sock"));

@@ -14,3 +14,7 @@ add_dependencies(test_plan_bench lsp-plan-bench)
 # A skill that only the test knows, trained (tiny), stored, loaded, planned with and executed in
 # MuJoCo: the skill seams.
 lsp_add_test(test_planner_new_skill SOURCES test_new_skill.cpp LIBS lsp_planner lsp_execution lsp_ttpi)
+
+# The planner's value term against the discounted reward of rolling a trained tiny model's policy out.
+lsp_add_test(test_planner_plan_values SOURCES test_plan_values.cpp LIBS lsp_planner lsp_ttpi)
+target_compile_definitions(test_planner_plan_values PRIVATE LSP_DOMAINS_DIR="${PROJECT_SOURCE_DIR}/models/domains")

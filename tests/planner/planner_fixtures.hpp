@@ -56,6 +56,7 @@ inline store::Model synthetic_model(const std::string& skill) {
   const tt::Grid& g = sk->state_grid();
   store::Model m;
   m.skill = skill;
+  m.metadata["value_units"] = "reward";  // store/value_units.hpp: the values are summed as they are
   if (rec.goal_column >= 0) {
     const auto& a = g.axis(0);
     const auto& b = g.axis(1);

@@ -1,4 +1,5 @@
 lsp_add_test(test_ttpi SOURCES test_ttpi.cpp test_skill_training.cpp LIBS lsp_ttpi)
+lsp_add_test(test_values SOURCES test_values.cpp ${PROJECT_SOURCE_DIR}/trainer/bench/lattice_dp.cpp LIBS lsp_ttpi)
 
 lsp_add_test(test_lsp_train SOURCES test_lsp_train.cpp LIBS lsp_ttpi)
 target_compile_definitions(test_lsp_train PRIVATE LSP_TRAIN_BINARY="$<TARGET_FILE:lsp-train>")

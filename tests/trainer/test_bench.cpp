@@ -111,4 +111,30 @@ TEST_CASE("lsp-bench skills runs end to end on a tiny budget", "[bench][slow]") 
     CHECK(well_formed_svg(dir.path() / "curves" / "table1_tiny_pivot.svg"));
     CHECK(well_formed_svg(dir.path() / "curves" / "table1_tiny_pull.svg"));
   }
+  {
+    // Stored V against the exact lattice DP (pivot, pull: the tiny models Table I trained, one per job folder).
+    fs::create_directories(store);
+    for (const std::string skill : {"pivot", "pull"})
+      fs::copy_file(dir.path() / "table1" / "jobs" / ("ttpi-tiny-" + skill + "-ttpi-s1") / (skill + ".h5"), store / (skill + ".h5"));
+    const Run r = run_bench("values --store " + store.string() + " --skills pivot pull --states 40 --csv " + (dir.path() / "values.csv").string(),
+                            dir.path());
+    INFO(r.err);
+    REQUIRE(r.code == 0);
+    const Table t = read_csv(dir.path() / "values.csv");
+    CHECK(t.columns == std::vector<std::string>{"skill", "reference", "states", "corr", "mean_abs_err_frac", "max_abs_err_frac", "slope",
+                                                "vp_vs_reference", "success_policy", "success_reference", "seconds"});
+    REQUIRE(t.rows.size() == 2u);
+    check_numbers(t, {"states", "corr", "mean_abs_err_frac", "max_abs_err_frac", "slope", "vp_vs_reference", "success_policy", "success_reference",
+                      "seconds"});
+    for (const auto& row : t.rows) {
+      INFO(row[0] << ": " << row[1]);
+      CHECK(row[1].rfind("lattice DP", 0) == 0);
+      CHECK(row[2] == "40");
+      // Errors are fractions of the reference's range; V and the DP value are both discounted returns
+      // in reward units, so they correlate positively.
+      CHECK(std::stod(row[4]) >= 0.0);
+      CHECK(std::stod(row[4]) <= std::stod(row[5]));
+      CHECK(std::stod(row[3]) > 0.0);
+    }
+  }
 }

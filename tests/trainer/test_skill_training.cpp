@@ -32,7 +32,7 @@ TEST_CASE("tiny training of each skill stores a loadable model that beats the un
       const policy::SkillModel m = policy::load_skill_model(dir.path(), name);
       CHECK(m.skill->name() == name);
       CHECK(m.skill->state_grid() == skill->state_grid());
-      CHECK(m.value_scale == res.value_scale);
+      CHECK(m.metadata["value_units"] == "reward");
       // The stored model is the in-memory one (HDF5 float64 round trip is exact): same actions, same V.
       std::mt19937_64 rng(1);
       const tt::PointBatch x = trainer::sample_states(skill->state_grid(), 64, 1.0, rng);

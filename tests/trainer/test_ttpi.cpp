@@ -93,7 +93,7 @@ TEST_CASE("TTPI value and policy match exact value iteration on a grid integrato
   // policies agree and no other error enters.
   const Dp n_backups = value_iteration(skill, iterations);
   const Dp converged = value_iteration(skill, 400);  // gamma^400 ~ 1e-39: V* to round-off
-  const Eigen::VectorXd v_tt = res.value_scale * res.value.eval(skill.state_grid(), n_backups.states);
+  const Eigen::VectorXd v_tt = res.value.eval(skill.state_grid(), n_backups.states);
   double v_max = 0.0;
   for (double v : converged.value) v_max = std::max(v_max, std::abs(v));
   const double cross_tol = 1e-10 * v_max / (1.0 - gamma) + 1e-12 * v_max;  // + round-off of the sums
@@ -115,6 +115,45 @@ TEST_CASE("TTPI value and policy match exact value iteration on a grid integrato
   CHECK(differ_from_converged == 0);
 }
 
+TEST_CASE("TTPI with converged policy evaluation reaches the optimal value V* of the grid integrator", "[ttpi]") {
+  const double gamma = 0.9;
+  const test::IntegratorSkill skill(11, gamma);
+  trainer::TtpiConfig c;
+  c.iterations = 8;
+  c.value_backups = 200;
+  c.evaluation_steps = 8;
+  c.evaluation_tolerance = 1e-8;
+  c.value_cross.eps = 1e-10;
+  c.advantage_cross.eps = 1e-10;
+  c.value_round = 0.0;
+  c.advantage_round = 0.0;
+  c.policy.top_k = 9;
+  c.policy.refine = false;
+  c.validation_starts = 0;
+  c.seed = 3;
+  const trainer::TtpiResult res = trainer::train_ttpi(skill, c);
+  // Every iteration stopped on its bound, in far fewer backups than one-step backups would need
+  // (gamma^8 = 0.43 per backup: ~30 backups from V = 0 to 1e-8, then fewer from the warm start).
+  for (std::size_t i = 1; i < res.history.size(); ++i) {
+    CHECK(res.history[i].value_error_bound <= c.evaluation_tolerance);
+    CHECK(res.history[i].backups < c.value_backups);
+  }
+  // Exact policy iteration on a finite MDP ends at the optimal policy after at most as many
+  // iterations as it has distinct improving policies; for this separable integrator the greedy policy
+  // of V^pi_1 (pi_1 = the reward-greedy policy, which already moves straight to the goal) is optimal,
+  // so V = V* within the evaluation bound (tolerance x range) plus the cross error amplified by the
+  // k-step contraction, eps max|V| / (1 - gamma^k).
+  const Dp converged = value_iteration(skill, 400);
+  const Eigen::VectorXd v_tt = res.value.eval(skill.state_grid(), converged.states);
+  double v_max = 0.0, v_min = 0.0;
+  for (double v : converged.value) v_max = std::max(v_max, std::abs(v)), v_min = std::min(v_min, v);
+  const double gk = std::pow(gamma, c.evaluation_steps);
+  const double tol = c.evaluation_tolerance * (-v_min) + 1e-10 * v_max / (1.0 - gk) + 1e-12 * v_max;
+  for (Eigen::Index i = 0; i < v_tt.size(); ++i) CHECK(v_tt(i) == Approx(converged.value[i]).margin(tol));
+  // The one-step Bellman residual of a converged V is at the level of its error.
+  CHECK(res.history.back().bellman_residual <= 2.0 * tol / (-v_min));
+}
+
 TEST_CASE("TTPI refuses bad configurations with the field and range", "[ttpi]") {
   const test::IntegratorSkill skill(5, 0.9);
   trainer::TtpiConfig c;
@@ -126,6 +165,12 @@ TEST_CASE("TTPI refuses bad configurations with the field and range", "[ttpi]") 
   c = {};
   c.advantage_cross.rmax = 0;
   REQUIRE_THROWS_WITH(trainer::train_ttpi(skill, c), Catch::Contains("advantage_cross.rmax = 0"));
+  c = {};
+  c.evaluation_steps = 0;
+  REQUIRE_THROWS_WITH(trainer::train_ttpi(skill, c), Catch::Contains("evaluation_steps = 0") && Catch::Contains("[1, 10000]"));
+  c = {};
+  c.evaluation_tolerance = 1.0;
+  REQUIRE_THROWS_WITH(trainer::train_ttpi(skill, c), Catch::Contains("evaluation_tolerance") && Catch::Contains("[0, 1)"));
 }
 
 TEST_CASE("TTPI stops when the callback says so and keeps the last completed iteration", "[ttpi]") {
@@ -137,6 +182,11 @@ TEST_CASE("TTPI stops when the callback says so and keeps the last completed ite
   const trainer::TtpiResult res = trainer::train_ttpi(skill, c, [&](const trainer::IterationStats& s, const trainer::TtpiResult& r) {
     ++calls;
     CHECK(r.iterations == s.iteration);
+    // The policy of the current iteration acts from the callback (its lookahead V is set).
+    const tt::PointBatch x = skill.state_grid().values(tt::IndexBatch::Zero(1, skill.state_grid().dims()));
+    tt::PointBatch u;
+    CHECK_NOTHROW(r.policy_function(skill)(x, u));
+    CHECK(u.rows() == 1);
     return s.iteration < 2;
   });
   CHECK(calls == 3);  // iterations 0, 1, 2

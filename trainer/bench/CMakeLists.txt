@@ -1,6 +1,6 @@
 # lsp-bench: the TT engine and skill-training benchmarks, one subcommand per *_bench.cpp, each
 # registered with one line in main.cpp. The planner's benchmarks are lsp-plan-bench (planner/bench).
-add_executable(lsp-bench main.cpp tt_bench.cpp skills_bench.cpp table1/budgets.cpp table1/batch_jobs.cpp table1/job_common.cpp
+add_executable(lsp-bench main.cpp tt_bench.cpp skills_bench.cpp values_bench.cpp value_check.cpp lattice_dp.cpp table1/budgets.cpp table1/batch_jobs.cpp table1/job_common.cpp
                          table1/ttpi_job.cpp table1/report.cpp)
 target_link_libraries(lsp-bench PRIVATE lsp_tt lsp_ttpi lsp_report CLI11::CLI11 spdlog::spdlog OpenMP::OpenMP_CXX)
 

@@ -13,5 +13,7 @@ void add_tt_bench(CLI::App& app);
 
 /// `lsp-bench skills`: paper Table I (TTPI vs SAC / PPO: success rate, value prediction, training time).
 void add_skills_bench(CLI::App& app);
+/// `lsp-bench values`: stored V against exact lattice value iteration or long Monte-Carlo returns.
+void add_values_bench(CLI::App& app);
 
 }  // namespace lsp::trainer

@@ -10,6 +10,7 @@ int main(int argc, char** argv) {
         // One registration line per subcommand.
         lsp::trainer::add_tt_bench(app);
         lsp::trainer::add_skills_bench(app);
+        lsp::trainer::add_values_bench(app);
       },
       argc, argv);
 }

@@ -205,7 +205,8 @@ int main(int argc, char** argv) {
   int threads = 0;
   std::optional<int> iterations, rmax, nodes, backups, top_k, starts, pairs;
   std::optional<int> horizon;
-  std::optional<double> eps, fraction;
+  std::optional<int> evaluation_steps;
+  std::optional<double> eps, fraction, evaluation_tolerance;
   std::optional<std::uint64_t> seed;
 
   auto* train = app.add_subcommand("train", "Train SKILL... (push, pivot, pull, pick, place) or all of them, in order; writes STORE/SKILL.h5 "
@@ -220,7 +221,12 @@ int main(int argc, char** argv) {
   train->add_option("--eps", eps, "TT-cross relative accuracy of V and A, overrides the profile; > 0");
   train->add_option("--rmax", rmax, "Largest TT rank of V and A, overrides the profile; >= 1");
   train->add_option("--nodes", nodes, "Nodes of every continuous state axis, overrides the profile; [2, 100000]");
-  train->add_option("--backups", backups, "Bellman backups of V per policy iteration, overrides the profile; [1, 1000]");
+  train->add_option("--backups", backups, "Most Bellman backups of V per policy iteration, overrides the profile; [1, 1000]");
+  train->add_option("--evaluation-steps", evaluation_steps,
+                    "Policy steps k of one backup (V <- k-step discounted reward + gamma^k V), overrides the profile; [1, 10000]");
+  train->add_option("--evaluation-tolerance", evaluation_tolerance,
+                    "Stop a policy evaluation once the bound on |V - V^pi| is at most this fraction of V's range (0 = always the most "
+                    "backups), overrides the profile; [0, 1)");
   train->add_option("--top-k", top_k, "Beam width of the policy's top-k search over actions, overrides the profile; [1, 1000000]");
 
   auto* eval = app.add_subcommand("eval", "Evaluate a stored skill: success rate over random starts (rollouts of its TT policy) and value "
@@ -263,6 +269,8 @@ int main(int argc, char** argv) {
       req.rmax = rmax;
       req.nodes = nodes;
       req.backups = backups;
+      req.evaluation_steps = evaluation_steps;
+      req.evaluation_tolerance = evaluation_tolerance;
       req.top_k = top_k;
       return run_train(train_names, store, req, threads);
     }

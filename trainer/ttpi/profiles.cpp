@@ -10,7 +10,7 @@ namespace lsp::trainer {
 namespace {
 
 // The settings per (profile, skill) are the skill records' training entries (common/skills/records.cpp);
-// the measurements behind them: docs/decisions/training-profiles.md.
+// the measurements behind them: docs/decisions/training-profiles.md and docs/decisions/values.md.
 
 nlohmann::json nodes_overrides(const std::string& skill, int state_nodes, int action_nodes) {
   const auto probe = skills::make_skill(skill);
@@ -53,7 +53,11 @@ TrainingProfile make_profile(const std::string& profile, const std::string& skil
   t.advantage_cross.rmax = s.rmax_a;
   t.advantage_cross.max_sweeps = s.sweeps;
   t.policy.top_k = s.top_k;
+  t.evaluation_tolerance = s.evaluation_tolerance;
+  t.final_evaluation_backups = s.final_backups;
+  t.final_evaluation_steps = s.final_steps;
   if (s.value_round) t.value_round = *s.value_round;
+  if (s.value_rank) t.value_rank = *s.value_rank;
   if (s.stop_patience) t.stop_patience = *s.stop_patience;
   t.validation_starts = s.validation_starts;
   t.validation_rollout.steps = s.horizon;
@@ -81,9 +85,15 @@ nlohmann::json to_json(const tt::CrossOptions& o) {
 nlohmann::json to_json(const TtpiConfig& c) {
   return {{"iterations", c.iterations},
           {"value_backups", c.value_backups},
+          {"evaluation_steps", c.evaluation_steps},
+          {"evaluation_tolerance", c.evaluation_tolerance},
+          {"residual_points", c.residual_points},
+          {"final_evaluation_backups", c.final_evaluation_backups},
+          {"final_evaluation_steps", c.final_evaluation_steps},
           {"value_cross", to_json(c.value_cross)},
           {"advantage_cross", to_json(c.advantage_cross)},
           {"value_round", c.value_round},
+          {"value_rank", c.value_rank},
           {"advantage_round", c.advantage_round},
           {"warm_start", c.warm_start},
           {"top_k", c.policy.top_k},

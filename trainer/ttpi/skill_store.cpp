@@ -7,6 +7,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include "common/store/value_units.hpp"
+
 #ifndef LSP_VERSION
 #define LSP_VERSION "0.0.0"
 #endif
@@ -29,6 +31,8 @@ nlohmann::json spaces(const tt::Grid& g) {
   }
   return arr;
 }
+
+nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 
 nlohmann::json without_name(nlohmann::json p) {
   p.erase("skill");
@@ -55,6 +59,16 @@ TrainingProfile resolve_profile(const std::string& skill, const TrainRequest& r)
     if (*r.backups < 1 || *r.backups > 1000)
       throw std::invalid_argument("--backups = " + std::to_string(*r.backups) + " is out of range; allowed [1, 1000]");
     p.ttpi.value_backups = *r.backups;
+  }
+  if (r.evaluation_steps) {
+    if (*r.evaluation_steps < 1 || *r.evaluation_steps > 10000)
+      throw std::invalid_argument("--evaluation-steps = " + std::to_string(*r.evaluation_steps) + " is out of range; allowed [1, 10000]");
+    p.ttpi.evaluation_steps = *r.evaluation_steps;
+  }
+  if (r.evaluation_tolerance) {
+    if (!(*r.evaluation_tolerance >= 0.0 && *r.evaluation_tolerance < 1.0))
+      throw std::invalid_argument("--evaluation-tolerance = " + std::to_string(*r.evaluation_tolerance) + " is out of range; allowed [0, 1)");
+    p.ttpi.evaluation_tolerance = *r.evaluation_tolerance;
   }
   if (r.top_k) {
     if (*r.top_k < 1 || *r.top_k > 1000000)
@@ -87,6 +101,7 @@ store::Model make_store_model(const skills::Skill& skill, const TrainingProfile&
   m.skill = skill.name();
   const tt::Grid& sg = skill.state_grid();
   m.tensors["value"] = {sg, result.value};
+  m.tensors["policy_value"] = {sg, result.policy_value};
   m.tensors["advantage"] = {sg.concat(skill.action_grid()), result.policy.model()};
   nlohmann::json metrics = {{"train_seconds", train_seconds},
                              {"iterations", result.iterations},
@@ -110,7 +125,10 @@ store::Model make_store_model(const skills::Skill& skill, const TrainingProfile&
                        {"value_max_rank", h.value.ranks.empty() ? 0 : *std::max_element(h.value.ranks.begin(), h.value.ranks.end())},
                        {"advantage_max_rank",
                         h.advantage.ranks.empty() ? 0 : *std::max_element(h.advantage.ranks.begin(), h.advantage.ranks.end())},
-                       {"validation_success", std::isfinite(h.validation_success) ? nlohmann::json(h.validation_success) : nlohmann::json()}});
+                       {"backups", h.backups},
+                       {"value_error_bound", finite_or_null(h.value_error_bound)},
+                       {"bellman_residual", finite_or_null(h.bellman_residual)},
+                       {"validation_success", finite_or_null(h.validation_success)}});
   m.metadata = {{"skill_parameters", skill.parameters()},
                 {"state_space", spaces(sg)},
                 {"action_space", spaces(skill.action_grid())},
@@ -121,11 +139,15 @@ store::Model make_store_model(const skills::Skill& skill, const TrainingProfile&
                 {"evaluation", to_json(profile.eval)},
                 {"ranks", {{"value", result.value.ranks()}, {"advantage", result.advantage.ranks()}, {"policy_model", result.policy.model().ranks()}}},
                 {"metrics", metrics},
+                {"final_evaluation", {{"backups", result.final_evaluation.backups},
+                                      {"value_error_bound", finite_or_null(result.final_evaluation.value_error_bound)},
+                                      {"bellman_residual", finite_or_null(result.final_evaluation.bellman_residual)},
+                                      {"seconds", result.final_evaluation.seconds}}},
                 {"history", history},
                 {"seed", profile.ttpi.seed},
                 {"policy", {{"top_k", result.policy.config().top_k}, {"refine", result.policy.config().refine}}},
                 {"reward_scale", result.reward_scale},
-                {"value_scale", result.value_scale},
+                {store::value_units_key, store::value_units_reward},
                 {"version", std::string("lsp-train ") + LSP_VERSION + " (TTPI)"}};
   return m;
 }

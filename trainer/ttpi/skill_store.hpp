@@ -34,8 +34,12 @@ struct TrainRequest {
   std::optional<int> rmax;
   /// Nodes of every continuous state axis; [2, 100000].
   std::optional<int> nodes;
-  /// Bellman backups of V per iteration; [1, 1000].
+  /// Most Bellman backups of V per iteration; [1, 1000].
   std::optional<int> backups;
+  /// Policy steps of one backup; [1, 10000].
+  std::optional<int> evaluation_steps;
+  /// Error-bound tolerance of the policy evaluation, fraction of V's range; [0, 1).
+  std::optional<double> evaluation_tolerance;
   /// Beam width of the policy's top-k search; [1, 1000000].
   std::optional<int> top_k;
 };
@@ -62,7 +66,7 @@ struct TrainOutcome {
 
 /// The store model of a trained skill: tensors "value" (state grid) and "advantage" (the policy model),
 /// metadata: skill_parameters, spaces, dt, gamma, profile, training config, ranks, metrics, seed,
-/// version, policy, value_scale, evaluation (EvalConfig used by `lsp-train eval` by default).
+/// version, policy, value_units ("reward"), evaluation (EvalConfig used by `lsp-train eval` by default).
 store::Model make_store_model(const skills::Skill& skill, const TrainingProfile& profile, const TtpiResult& result,
                               const std::optional<EvalResult>& eval, double train_seconds);
 
