@@ -47,7 +47,7 @@ void write_synthetic_store(const std::string& dir, const std::vector<std::string
     const auto skill = lsp::skills::make_skill(name);
     const lsp::tt::Grid grid = skill->state_grid().concat(skill->action_grid());
     m.tensors["advantage"] = {grid, lsp::tt::prepare_for_top_k(lsp::tt::TensorTrain::constant(grid.sizes(), 1.0), 0.0)};
-    m.metadata = {{"skill_parameters", skill->parameters()}, {"policy", {{"top_k", 1}, {"refine", false}}}};
+    m.metadata = {{"skill_parameters", skill->parameters()}, {"policy", {{"top_k", 1}, {"refine", false}}}, {"value_units", "reward"}};
     lsp::store::save_model(lsp::store::model_path(dir, name), m);
   }
 }
