@@ -22,11 +22,21 @@ nlohmann::json to_json(const Bound& b) {
   return {{"kind", b.kind}, {"what", b.what}, {"value", b.value}, {"lo", b.lo}, {"hi", b.hi}, {"by", b.by}};
 }
 
+// A skill-state coordinate this close to its box's edge (fraction of the box's extent) is on the edge.
+constexpr double kEdgeFraction = 0.01;
+
 std::string step_name(const SkeletonReport& r, std::size_t k) { return fmt::format("step {} ({})", k + 1, r.skeleton[k]); }
 
-// Skill states outside their trained boxes or on an edge (within `slack`: the optimiser's hinge penalty
-// leaves a box that binds at its edge, up to the violation it tolerates).
+// Skill states outside their trained boxes (by more than `slack`, the violation the planner tolerates)
+// or on an edge: within kEdgeFraction of the box's extent, because the optimiser stops a binding
+// coordinate short of the edge by its last generations' spread, and a hinge penalty leaves it outside
+// by up to `slack`. An edge the skeleton itself
+// sets (no decision variable moves that column, e.g. a pivot from 0 to 90 degrees) stops nothing.
 std::vector<Bound> box_bounds(const SkeletonReport& r, const SkillLibrary& library, double slack) {
+  const auto& fixed = r.bound.fixed_states;
+  const auto set_by_skeleton = [&](std::size_t k, std::size_t s, int a) {
+    return k < fixed.size() && s < fixed[k].size() && a < static_cast<int>(fixed[k][s].size()) && fixed[k][s][a];
+  };
   std::vector<Bound> out;
   const Evaluation& ev = r.evaluation;
   for (std::size_t k = 0; k < ev.segment_states.size() && k < ev.skills.size(); ++k) {
@@ -38,7 +48,8 @@ std::vector<Bound> box_bounds(const SkeletonReport& r, const SkillLibrary& libra
         if (axis.is_categorical()) continue;
         const double v = state(a), lo = axis.lo(), hi = axis.hi();
         const double by = std::max({lo - v, v - hi, 0.0});
-        if (std::min(v - lo, hi - v) <= slack) {
+        const double edge = std::max(slack, kEdgeFraction * (hi - lo));
+        if (std::min(v - lo, hi - v) <= edge && (by > slack || !set_by_skeleton(k, s, a))) {
           const std::string segment = ev.segment_states[k].size() > 1 ? (s == 0 ? " approach" : " carry") : "";
           out.push_back({"skill_box", fmt::format("{}: {}{} state {}", step_name(r, k), ev.skills[k], segment, axis.name()), v, lo, hi, by});
         }

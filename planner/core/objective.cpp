@@ -225,18 +225,20 @@ Evaluation SkeletonObjective::details(const Eigen::VectorXd& z) const {
   return ev;
 }
 
-void SkeletonObjective::final_configurations(const tt::PointBatch& z, tt::PointBatch& out) const {
+void SkeletonObjective::final_configurations(const tt::PointBatch& z, tt::PointBatch& out, std::vector<tt::PointBatch>* states) const {
   if (z.cols() != num_variables()) throw std::invalid_argument("final_configurations: z has the wrong number of columns");
   const int d = geo_->dims();
   out.resize(z.rows(), d);
-  std::vector<tt::PointBatch> states(segments_.size());
-  for (std::size_t s = 0; s < segments_.size(); ++s) states[s].setZero(1, segments_[s].dims);
+  std::vector<tt::PointBatch> scratch;
+  std::vector<tt::PointBatch>& st = states ? *states : scratch;
+  st.resize(segments_.size());
+  for (std::size_t s = 0; s < segments_.size(); ++s) st[s].setZero(states ? z.rows() : 1, segments_[s].dims);
   for (Eigen::Index p = 0; p < z.rows(); ++p) {
     double x[kDimsTool];
     for (int c = 0; c < d; ++c) x[c] = x0_(c);
     double viol = 0.0;
     const double* zr = z.data() + p * z.cols();
-    for (int k = 0; k < steps(); ++k) apply_step(k, zr, x, states, 0, &viol);
+    for (int k = 0; k < steps(); ++k) apply_step(k, zr, x, st, states ? p : 0, &viol);
     for (int c = 0; c < d; ++c) out(p, c) = x[c];
   }
 }
@@ -254,6 +256,9 @@ StructuralBound SkeletonObjective::structural_bound(int probes, std::uint64_t se
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   tt::PointBatch z(probes, num_variables()), fin;
+  std::vector<tt::PointBatch> states, first;
+  std::vector<std::vector<bool>> moved(segments_.size());
+  for (std::size_t s = 0; s < segments_.size(); ++s) moved[s].assign(segments_[s].dims, false);
   StructuralBound best;
   best.bound = std::numeric_limits<double>::infinity();
   for (long c = 0; c < combos; ++c) {
@@ -266,7 +271,11 @@ StructuralBound SkeletonObjective::structural_bound(int probes, std::uint64_t se
     for (int j = 0; j < num_variables(); ++j)
       if (!vars_[j].categorical)
         for (int p = 0; p < probes; ++p) z(p, j) = vars_[j].lo + (vars_[j].hi - vars_[j].lo) * u(rng);
-    final_configurations(z, fin);
+    final_configurations(z, fin, &states);
+    if (c == 0) first = states;
+    for (std::size_t s = 0; s < states.size(); ++s)
+      for (int col = 0; col < segments_[s].dims; ++col)
+        for (int p = 0; p < probes && !moved[s][col]; ++p) moved[s][col] = std::abs(states[s](p, col) - first[s](0, col)) >= 1e-12;
     double e2 = 0.0;
     std::vector<StructuralBound::Fixed> fixed_coords;
     for (int co : target_.scored) {
@@ -280,6 +289,14 @@ StructuralBound SkeletonObjective::structural_bound(int probes, std::uint64_t se
     if (std::sqrt(e2) < best.bound) best.bound = std::sqrt(e2), best.fixed = std::move(fixed_coords);
   }
   if (!std::isfinite(best.bound)) return {};
+  for (const StepBinding& step : steps_) {
+    best.fixed_states.emplace_back();
+    for (int s : step.segments) {
+      std::vector<bool> fixed(moved[s].size());
+      for (std::size_t col = 0; col < fixed.size(); ++col) fixed[col] = !moved[s][col];
+      best.fixed_states.back().push_back(std::move(fixed));
+    }
+  }
   return best;
 }
 

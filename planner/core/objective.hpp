@@ -39,9 +39,12 @@ struct ObjectiveConfig {
   PathCost path_cost = PathCost::value;
   /// lambda of Psi (paper Eq. 15), per unit of final error; >= 0.
   double lambda = 100.0;
-  /// Weight of switch-constraint and out-of-model violations (m or rad), per unit; >= 0. Equal to lambda
-  /// by default: a metre of violation costs what a metre of final error costs.
-  double violation_weight = 100.0;
+  /// Weight of switch-constraint and out-of-model violations (m or rad), per unit; >= 0. An exact
+  /// penalty: a metre of violation may buy up to a metre of final error (lambda) plus what the values
+  /// gain on the way (their slope, in reward units per metre), so it must cost more than both; ten
+  /// times the default lambda. Equal weights would leave the optimum on the violating side whenever
+  /// the values favour it.
+  double violation_weight = 1000.0;
 };
 
 /// Everything about one decision vector: the subgoals x̄_kT (one configuration per step), V_k per step
@@ -72,6 +75,10 @@ struct StructuralBound {
   };
   double bound = 0.0;
   std::vector<Fixed> fixed;
+  /// Per step, per segment of the step (Evaluation::segment_states' shape), per skill-state column:
+  /// true when no probe of any categorical choice moved it (set by the skeleton, e.g. a pivot's start
+  /// and goal angles). Empty when the screen did not run.
+  std::vector<std::vector<std::vector<bool>>> fixed_states;
 };
 
 /// Preallocated buffers of one batched evaluation; reuse it across calls of the same batch size.
@@ -107,8 +114,9 @@ class SkeletonObjective final : public BatchObjective {
   /// Full details of one decision vector.
   Evaluation details(const Eigen::VectorXd& z) const;
 
-  /// Final configurations x̄_KT for each row of z (kinematics only, no values): out is N x dims.
-  void final_configurations(const tt::PointBatch& z, tt::PointBatch& out) const;
+  /// Final configurations x̄_KT for each row of z (kinematics only, no values): out is N x dims; with
+  /// `states`, also every segment's skill state (one N x skill dims batch per segment).
+  void final_configurations(const tt::PointBatch& z, tt::PointBatch& out, std::vector<tt::PointBatch>* states = nullptr) const;
   /// A structural lower bound on the final error: for every combination of the categorical values,
   /// the scored coordinates whose final value does not move when the continuous variables are probed
   /// at `probes` random points (their dependence on them is structurally nil: set by rules or

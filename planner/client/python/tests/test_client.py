@@ -207,7 +207,8 @@ def test_why_no_plan_npm_beyond_the_pull_box(client: Client) -> None:
     assert missed and all(f.skeleton[-1] == "pull_center" for f in missed)
     for f in missed:
         box = [b for b in f.bounds if b.kind == "skill_box" and "pull_center" in b.what and "pull state y" in b.what]
-        assert box and box[0].hi == pytest.approx(0.5) and box[0].value >= box[0].hi - 1e-3, f.raw
+        # On the edge: within the explanation's 1 % of the box's extent (lo = -0.5).
+        assert box and box[0].hi == pytest.approx(0.5) and box[0].value >= box[0].hi - 0.01 * (box[0].hi - box[0].lo), f.raw
     assert any(f.outcome == "screened" and f.bounds and f.bounds[0].kind == "fixed_coordinate" for f in e.families)
     assert "pull_center" in e.summary and "pull state y" in e.summary
     assert e.best_final_error is not None and e.best_final_error > 0.05
@@ -222,8 +223,8 @@ def test_why_no_plan_npm_beyond_the_pull_box(client: Client) -> None:
 def test_why_no_plan_pm_beyond_reach(client: Client) -> None:
     r = client.plan("pm", {"object": [0.95, 0.1, 0.2, 0.0, 0.0, 0.0]}, solutions=1, seed=1)
     assert not r.solutions and r.explanation is not None
-    (b,) = r.explanation.target_bounds
-    assert b.kind == "reach" and b.hi == pytest.approx(0.7)
+    (b,) = [b for b in r.explanation.target_bounds if b.kind == "reach"]
+    assert b.hi == pytest.approx(0.7)
     assert b.by == pytest.approx(math.hypot(0.95, 0.1) - 0.7, abs=1e-9)
     assert "beyond the robot's 0.700 m reach" in r.explanation.summary
 
