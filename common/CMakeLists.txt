@@ -1,6 +1,7 @@
 # common/: the floor both the trainer and the planner stand on. Never depends on them.
 # Order matters: a library is added after the ones it links to.
 add_subdirectory(base)
+add_subdirectory(domain)
 add_subdirectory(tt)
 add_subdirectory(store)
 add_subdirectory(skills)

@@ -12,6 +12,6 @@ function(lsp_add_test name)
   set_tests_properties(${name} PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2")
 endfunction()
 
-foreach(dir base tt store skills policy sim trainer planner daemon)
+foreach(dir base domain tt store skills policy sim trainer planner daemon)
   add_subdirectory(${dir})
 endforeach()

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "common/base/numbers.hpp"
+#include "common/domain/scene.hpp"
 #include "planner/client/plan_args.hpp"
 #include "planner/client/skill_colours.hpp"
 
@@ -23,14 +24,15 @@ using Vec2 = std::array<double, 2>;
 
 // ---- reading the geometry and the result -------------------------------------------------------
 
+// The drawing's view of geometry.json's scene (common/domain parses it): absent parts unset.
 struct Scene {
   Vec2 table_x{0, 0}, table_y{0, 0};
   double table_z = 0.0;
   std::optional<double> wall_y, edge_x, reach;
   Vec2 base{0, 0};
-  std::array<double, 3> size{0.1, 0.1, 0.1};
+  std::array<double, 3> size{0, 0, 0};
   bool has_tool = false;
-  double hook_handle = 0.4, hook_bar = 0.15, hook_thickness = 0.02;
+  double hook_handle = 0.0, hook_bar = 0.0, hook_thickness = 0.0;
 };
 
 struct Config {
@@ -58,25 +60,18 @@ std::array<double, N> fixed_array(const nlohmann::json& j, const std::string& wh
 Scene read_scene(const nlohmann::json& g) {
   if (!g.is_object() || !g.contains("scene") || !g["scene"].is_object())
     throw std::invalid_argument("geometry: missing the 'scene' object (the daemon's domains reply carries geometry.json)");
-  const auto& s = g["scene"];
-  const auto get = [&](const char* key) -> std::optional<double> {
-    if (!s.contains(key)) return std::nullopt;
-    return num(s[key], std::string("geometry.scene.") + key);
-  };
+  const domain::Scene s = domain::parse_scene(g["scene"], "geometry");
   Scene out;
-  if (!s.contains("table_x") || !s.contains("table_y")) throw std::invalid_argument("geometry.scene: missing table_x or table_y");
-  out.table_x = fixed_array<2>(s["table_x"], "geometry.scene.table_x");
-  out.table_y = fixed_array<2>(s["table_y"], "geometry.scene.table_y");
-  out.table_z = get("table_z").value_or(0.0);
-  out.wall_y = get("wall_y");
-  out.edge_x = get("edge_x");
-  out.reach = get("reach");
-  if (s.contains("robot_base")) out.base = fixed_array<2>(s["robot_base"], "geometry.scene.robot_base");
-  if (s.contains("object_size")) out.size = fixed_array<3>(s["object_size"], "geometry.scene.object_size");
+  out.table_x = {s.table_x_lo, s.table_x_hi};
+  out.table_y = {s.table_y_lo, s.table_y_hi};
+  out.table_z = s.table_z;
+  if (s.has_wall) out.wall_y = s.wall_y;
+  if (s.has_edge) out.edge_x = s.edge_x;
+  if (s.has_reach) out.reach = s.reach;
+  out.base = {s.base_x, s.base_y};
+  out.size = {s.object_size(0), s.object_size(1), s.object_size(2)};
   out.has_tool = g.value("has_tool", false);
-  out.hook_handle = get("hook_handle").value_or(out.hook_handle);
-  out.hook_bar = get("hook_bar").value_or(out.hook_bar);
-  out.hook_thickness = get("hook_thickness").value_or(out.hook_thickness);
+  out.hook_handle = s.hook_handle, out.hook_bar = s.hook_bar, out.hook_thickness = s.hook_thickness;
   return out;
 }
 

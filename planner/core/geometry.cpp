@@ -30,13 +30,13 @@ double number(const nlohmann::json& v, const std::string& source, const std::str
   return x;
 }
 
-Eigen::VectorXd vec(const nlohmann::json& v, int n, const std::string& source, const std::string& field, bool angles_as_pi = true) {
+Eigen::VectorXd vec(const nlohmann::json& v, int n, const std::string& source, const std::string& field) {
   if (!v.is_array() || static_cast<int>(v.size()) != n)
     fail(source, field, "expected an array of " + std::to_string(n) + " numbers, got " + dump(v));
   Eigen::VectorXd out(n);
   for (int i = 0; i < n; ++i) {
     const std::string f = field + "[" + std::to_string(i) + "]";
-    out(i) = angles_as_pi ? parse_number_json(v[i], source + ": " + f) : number(v[i], source, f);
+    out(i) = parse_number_json(v[i], source + ": " + f);
   }
   return out;
 }
@@ -111,44 +111,8 @@ DomainGeometry parse_geometry(const nlohmann::json& j, const std::string& source
   g.has_tool = j.value("has_tool", false);
 
   // Scene: every key optional, defaults from Scene.
-  Scene& s = g.scene;
-  if (j.contains("scene")) {
-    const auto& sc = j["scene"];
-    if (!sc.is_object()) fail(source, "scene", "expected an object");
-    std::map<std::string, double*> fields{
-        {"min_overhang", &s.min_overhang},   {"edge_overhang", &s.edge_overhang}, {"wall_clearance", &s.wall_clearance},
-        {"reach", &s.reach},                 {"pusher_radius", &s.pusher_radius}, {"side_pitch", &s.side_pitch},
-        {"hook_handle", &s.hook_handle},     {"hook_bar", &s.hook_bar},           {"hook_thickness", &s.hook_thickness},
-        {"hook_height", &s.hook_height},     {"release_lift", &s.release_lift},   {"table_z", &s.table_z}};
-    for (const auto& [k, v] : sc.items()) {
-      const std::string f = "scene." + k;
-      if (k == "comment") continue;
-      if (k == "table_x") {
-        const Eigen::VectorXd r = vec(v, 2, source, f, false);
-        s.table_x_lo = r(0), s.table_x_hi = r(1);
-      } else if (k == "table_y") {
-        const Eigen::VectorXd r = vec(v, 2, source, f, false);
-        s.table_y_lo = r(0), s.table_y_hi = r(1);
-      } else if (k == "wall_y") {
-        s.wall_y = number(v, source, f), s.has_wall = true;
-      } else if (k == "edge_x") {
-        s.edge_x = number(v, source, f), s.has_edge = true;
-      } else if (k == "robot_base") {
-        const Eigen::VectorXd r = vec(v, 2, source, f, false);
-        s.base_x = r(0), s.base_y = r(1);
-      } else if (k == "object_size") {
-        s.object_size = vec(v, 3, source, f, false);
-        if ((s.object_size.array() <= 0).any()) fail(source, f, "sizes must be > 0, got " + dump(v));
-      } else if (fields.count(k)) {
-        *fields[k] = parse_number_json(v, source + ": " + f);
-      } else {
-        fail(source, f, "unknown scene field");
-      }
-    }
-    if (!(s.table_x_lo < s.table_x_hi) || !(s.table_y_lo < s.table_y_hi)) fail(source, "scene.table_x/table_y", "need lo < hi");
-    if (!(s.reach > 0)) fail(source, "scene.reach", "must be > 0, got " + std::to_string(s.reach));
-    if (s.min_overhang < 0 || s.wall_clearance < 0) fail(source, "scene.min_overhang/wall_clearance", "must be >= 0");
-  }
+  if (j.contains("scene")) g.scene = domain::parse_scene(j["scene"], source);
+  const Scene& s = g.scene;
 
   const int d = g.dims();
   struct Part {

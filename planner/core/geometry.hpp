@@ -12,6 +12,8 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "common/domain/scene.hpp"
+
 namespace lsp::planner {
 
 /// Coordinates of the long-horizon configuration x̄: object SE(3), end effector SE(3), tool SE(2) (PM).
@@ -66,35 +68,8 @@ struct OperatorSpec {
   std::string grasp = "top";
 };
 
-/// The scene constants (SI units).
-struct Scene {
-  /// Table surface extent in x and y, m, and its height z, m.
-  double table_x_lo = 0.0, table_x_hi = 1.0, table_y_lo = -0.5, table_y_hi = 0.5, table_z = 0.0;
-  /// Wall plane y = wall_y, m; objects live at y < wall_y. NaN if the domain has no wall.
-  double wall_y = 0.0;
-  bool has_wall = false;
-  /// Table edge x = edge_x, m (the side grasp needs an overhang past it). NaN if none.
-  double edge_x = 0.0;
-  bool has_edge = false;
-  /// Required overhang past the edge for a side grasp, m, >= 0; and the overhang the edge rule aims for.
-  double min_overhang = 0.02;
-  double edge_overhang = 0.03;
-  /// Gap kept from the wall by pull_center (clear_wall), m, >= 0.
-  double wall_clearance = 0.05;
-  /// Robot base position (x, y), m, and reach radius of the gripper in the plane, m (> 0).
-  double base_x = 0.0, base_y = 0.0, reach = 1e9;
-  /// Object full size along its body x, y, z, m (> 0).
-  Eigen::Vector3d object_size{0.12, 0.12, 0.12};
-  /// Pusher radius, m (push contact gap).
-  double pusher_radius = 0.005;
-  /// Gripper pitch of a side grasp, rad.
-  double side_pitch = 1.5707963267948966;
-  /// Hook: handle along tool +x from the corner (length, m); bar along tool +y (length, m); bar
-  /// thickness, m; height of the grasp above the table, m.
-  double hook_handle = 0.4, hook_bar = 0.15, hook_thickness = 0.02, hook_height = 0.02;
-  /// Lift of the gripper when releasing the hook, m.
-  double release_lift = 0.1;
-};
+/// The scene constants (SI units): geometry.json's scene, parsed by common/domain.
+using Scene = domain::Scene;
 
 struct DomainGeometry {
   std::string domain;

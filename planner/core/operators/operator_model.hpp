@@ -12,6 +12,7 @@
 
 #include <Eigen/Core>
 
+#include "common/domain/scene.hpp"
 #include "common/skills/registry.hpp"
 #include "common/tt/grid.hpp"
 #include "planner/core/operators/step_robot.hpp"
@@ -19,7 +20,7 @@
 namespace lsp::planner {
 
 struct OperatorSpec;
-struct Scene;
+using Scene = domain::Scene;
 
 /// How a slot's value is set when it is not a decision variable.
 enum class SlotRule : int { free = 0, keep, flush_wall, edge };
