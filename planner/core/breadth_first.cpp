@@ -6,9 +6,9 @@
 namespace lsp::planner {
 
 BreadthFirstSearch::BreadthFirstSearch(const pddl::Task& task, const pddl::SymbolicState& init, const pddl::Goal& goal,
-                                       SkeletonEvaluator evaluator, int max_length)
-    : task_(task), goal_(goal), evaluator_(std::move(evaluator)), max_length_(max_length) {
-  if (max_length < 1) throw std::invalid_argument("mcts.max_length: must be >= 1, got " + std::to_string(max_length));
+                                       SkeletonEvaluator evaluator, const MctsConfig& config)
+    : task_(task), goal_(goal), evaluator_(std::move(evaluator)), max_length_(config.max_length) {
+  check_fields(mcts_fields(), config, "mcts");
   open_.push_back({init, {}});
   seen_.insert(init.words());
 }

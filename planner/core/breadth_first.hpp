@@ -8,6 +8,7 @@
 #include <set>
 #include <vector>
 
+#include "planner/core/mcts.hpp"
 #include "planner/core/search.hpp"
 
 namespace lsp::planner {
@@ -15,8 +16,9 @@ namespace lsp::planner {
 class BreadthFirstSearch final : public SkeletonSearch {
  public:
   /// task, goal and evaluator must outlive the search.
+  /// Skeletons up to config.max_length (checked with mcts_fields()).
   BreadthFirstSearch(const pddl::Task& task, const pddl::SymbolicState& init, const pddl::Goal& goal, SkeletonEvaluator evaluator,
-                     int max_length);
+                     const MctsConfig& config);
   /// Expands states until one goal skeleton is evaluated (an iteration) or none is left.
   SearchStatus step() override;
   int iterations() const override { return iterations_; }

@@ -2,14 +2,21 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace lsp::planner {
 
+const std::vector<ConfigField<MctsConfig>>& mcts_fields() {
+  using F = ConfigField<MctsConfig>;
+  static const std::vector<F> f = {F::number("exploration", &MctsConfig::exploration, 0.0, std::numeric_limits<double>::infinity()),
+                                   F::integer("max_length", &MctsConfig::max_length, 1, std::numeric_limits<int>::max())};
+  return f;
+}
+
 Mcts::Mcts(const pddl::Task& task, pddl::SymbolicState init, SkeletonEvaluator evaluator, MctsConfig config, std::uint64_t seed)
     : task_(&task), evaluator_(std::move(evaluator)), config_(config), rng_(seed) {
-  if (!(config_.exploration >= 0)) throw std::invalid_argument("mcts.exploration: must be >= 0, got " + std::to_string(config_.exploration));
-  if (config_.max_length < 1) throw std::invalid_argument("mcts.max_length: must be >= 1, got " + std::to_string(config_.max_length));
+  check_fields(mcts_fields(), config_, "mcts");
   if (init.num_atoms() != task.num_atoms()) throw std::invalid_argument("mcts: initial state has the wrong number of atoms");
   add_node(std::move(init), -1, -1);
 }

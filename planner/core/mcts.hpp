@@ -12,6 +12,7 @@
 #include <random>
 #include <vector>
 
+#include "common/base/config_fields.hpp"
 #include "planner/core/search.hpp"
 #include "planner/pddl/task.hpp"
 
@@ -20,9 +21,11 @@ namespace lsp::planner {
 struct MctsConfig {
   /// Exploration constant C_E of UCB1 (paper: 3); >= 0.
   double exploration = 3.0;
-  /// Maximum skeleton length; >= 1.
+  /// Maximum skeleton length (both skeleton searches); >= 1.
   int max_length = 6;
 };
+/// MctsConfig's fields and ranges, checked by both skeleton searches (prefix "mcts").
+const std::vector<ConfigField<MctsConfig>>& mcts_fields();
 
 class Mcts final : public SkeletonSearch {
  public:

@@ -78,7 +78,7 @@ long integer(const nlohmann::json& v, const std::string& field, long lo, long hi
   if (!v.is_number_integer() && !(v.is_number() && std::floor(v.get<double>()) == v.get<double>()))
     throw RequestError(field, "expected an integer, got " + v.dump());
   const double x = v.get<double>();
-  if (x < lo || x > hi) throw RequestError(field, outside_text(x, static_cast<double>(lo), static_cast<double>(hi)));
+  if (!inside(x, static_cast<double>(lo), static_cast<double>(hi))) throw RequestError(field, outside_text(x, static_cast<double>(lo), static_cast<double>(hi)));
   return static_cast<long>(x);
 }
 
@@ -89,6 +89,13 @@ nlohmann::json vec_json(const Eigen::VectorXd& x, int first, int n) {
 }
 
 }  // namespace
+
+double request_number(const nlohmann::json& v, const std::string& field, double lo, double hi, bool lo_open) {
+  if (!v.is_number()) throw RequestError(field, "expected a number, got " + v.dump());
+  const double x = v.get<double>();
+  if (!std::isfinite(x) || !inside(x, lo, hi, lo_open)) throw RequestError(field, outside_text(x, lo, hi, lo_open));
+  return x;
+}
 
 ParsedRequest parse_plan_request(const nlohmann::json& j, const std::map<std::string, PlanningDomain>& domains) {
   if (!j.is_object()) throw RequestError("params", "expected a JSON object");

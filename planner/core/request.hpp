@@ -36,6 +36,10 @@ class RequestError : public std::invalid_argument {
   std::string field_;
 };
 
+/// A JSON number of a request inside [lo, hi] ((lo, hi] when lo_open). Throws RequestError(field,
+/// "expected a number, got V") or RequestError(field, "V is outside [LO, HI]").
+double request_number(const nlohmann::json& v, const std::string& field, double lo, double hi, bool lo_open = false);
+
 /// A request that is fine but cannot be served by what is loaded (a skill of the domain has no model
 /// in the store): the server's state, not the caller's mistake.
 class Unavailable : public std::runtime_error {

@@ -14,7 +14,7 @@ const std::vector<SearchEntry>& registry() {
        [](const SearchSetup& s) -> std::unique_ptr<SkeletonSearch> { return std::make_unique<Mcts>(s.task, s.init, s.evaluator, s.mcts, s.seed); }},
       {"stap", true, ObjectiveConfig::PathCost::euclidean, [](const SearchSetup& s) -> std::unique_ptr<SkeletonSearch> {
          if (!s.goal) throw std::invalid_argument("symbolic_goal: the STAP baseline needs a symbolic goal");
-         return std::make_unique<BreadthFirstSearch>(s.task, s.init, *s.goal, s.evaluator, s.mcts.max_length);
+         return std::make_unique<BreadthFirstSearch>(s.task, s.init, *s.goal, s.evaluator, s.mcts);
        }}};
   return entries;
 }

@@ -55,13 +55,6 @@ nlohmann::json solution_json(const Solution& s, const DomainGeometry& g) {
   return j;
 }
 
-double number(const nlohmann::json& v, const std::string& field, double lo, double hi) {
-  if (!v.is_number()) throw RequestError(field, "expected a number, got " + v.dump());
-  const double x = v.get<double>();
-  if (!std::isfinite(x) || x < lo || x > hi)
-    throw RequestError(field, outside_text(x, lo, hi));
-  return x;
-}
 
 }  // namespace
 
@@ -162,7 +155,7 @@ nlohmann::json serve_verify(const PlanService& service, const nlohmann::json& pa
   if (!params.contains("z") || !params["z"].is_array() || static_cast<int>(params["z"].size()) != obj.num_variables())
     throw RequestError("z", "expected an array of " + std::to_string(obj.num_variables()) + " numbers (the plan's decision vector)");
   Eigen::VectorXd z(obj.num_variables());
-  for (int j = 0; j < obj.num_variables(); ++j) z(j) = number(params["z"][j], "z[" + std::to_string(j) + "]", -1e6, 1e6);
+  for (int j = 0; j < obj.num_variables(); ++j) z(j) = request_number(params["z"][j], "z[" + std::to_string(j) + "]", -1e6, 1e6);
   Solution s;
   s.actions = actions;
   s.skeleton = actions;
@@ -172,11 +165,11 @@ nlohmann::json serve_verify(const PlanService& service, const nlohmann::json& pa
     if (!service.models.count(k)) throw Unavailable("no trained policy loaded for skill '" + k + "' (its model cannot be rolled out)");
   VerifyConfig vc;
   vc.stop = stop;
-  if (params.contains("steps")) vc.steps = static_cast<int>(number(params["steps"], "steps", 1, max_verify_steps));
-  if (params.contains("observation_noise")) vc.observation_noise = number(params["observation_noise"], "observation_noise", 0, 1);
-  if (params.contains("disturbance_step")) vc.disturbance_step = static_cast<int>(number(params["disturbance_step"], "disturbance_step", -1, 1e7));
-  if (params.contains("disturbance_m")) vc.disturbance_m = number(params["disturbance_m"], "disturbance_m", -1, 1);
-  if (params.contains("seed")) vc.seed = static_cast<std::uint64_t>(number(params["seed"], "seed", 0, 9.0e15));
+  if (params.contains("steps")) vc.steps = static_cast<int>(request_number(params["steps"], "steps", 1, max_verify_steps));
+  if (params.contains("observation_noise")) vc.observation_noise = request_number(params["observation_noise"], "observation_noise", 0, 1);
+  if (params.contains("disturbance_step")) vc.disturbance_step = static_cast<int>(request_number(params["disturbance_step"], "disturbance_step", -1, 1e7));
+  if (params.contains("disturbance_m")) vc.disturbance_m = request_number(params["disturbance_m"], "disturbance_m", -1, 1);
+  if (params.contains("seed")) vc.seed = static_cast<std::uint64_t>(request_number(params["seed"], "seed", 0, 9.0e15));
   const Verification v = verify_solution(g, s, executors(service), vc);
   if (v.interrupted) throw Interrupted("verify: stopped before the rollouts were done");
   nlohmann::json out = verification_json(v);

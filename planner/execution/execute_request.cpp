@@ -11,14 +11,6 @@
 namespace lsp::planner {
 namespace {
 
-double number(const nlohmann::json& v, const std::string& field, double lo, double hi, bool lo_open = false) {
-  if (!v.is_number()) throw RequestError(field, "expected a number, got " + v.dump());
-  const double x = v.get<double>();
-  const bool below = lo_open ? !(x > lo) : !(x >= lo);
-  if (!std::isfinite(x) || below || x > hi)
-    throw RequestError(field, outside_text(x, lo, hi, lo_open));
-  return x;
-}
 
 nlohmann::json pose_json(const Eigen::VectorXd& p) {
   nlohmann::json a = nlohmann::json::array();
@@ -91,11 +83,11 @@ nlohmann::json serve_execute(const PlanService& service, const nlohmann::json& p
 
   ExecuteConfig ec;
   sim::Perturbation& p = ec.perturbation;
-  if (params.contains("friction_scale")) p.friction_scale = number(params["friction_scale"], "friction_scale", 0, 10, true);
-  if (params.contains("mass_scale")) p.mass_scale = number(params["mass_scale"], "mass_scale", 0, 10, true);
-  if (params.contains("observation_noise")) p.observation_noise = number(params["observation_noise"], "observation_noise", 0, 0.1);
+  if (params.contains("friction_scale")) p.friction_scale = request_number(params["friction_scale"], "friction_scale", 0, 10, true);
+  if (params.contains("mass_scale")) p.mass_scale = request_number(params["mass_scale"], "mass_scale", 0, 10, true);
+  if (params.contains("observation_noise")) p.observation_noise = request_number(params["observation_noise"], "observation_noise", 0, 0.1);
   if (params.contains("perturbation_seed"))
-    p.seed = static_cast<std::uint64_t>(number(params["perturbation_seed"], "perturbation_seed", 0, 9.0e15));
+    p.seed = static_cast<std::uint64_t>(request_number(params["perturbation_seed"], "perturbation_seed", 0, 9.0e15));
   if (params.contains("disturbance")) {
     const auto& q = params["disturbance"];
     if (!q.is_object()) throw RequestError("disturbance", "expected {force: [fx, fy, fz], start_s, duration_s}");
@@ -103,20 +95,20 @@ nlohmann::json serve_execute(const PlanService& service, const nlohmann::json& p
       if (k != "force" && k != "start_s" && k != "duration_s") throw RequestError("disturbance." + k, "unknown field; allowed: force, start_s, duration_s");
     if (!q.contains("force") || !q["force"].is_array() || q["force"].size() != 3)
       throw RequestError("disturbance.force", "expected an array of 3 numbers (N)");
-    for (int i = 0; i < 3; ++i) p.push_force_n(i) = number(q["force"][i], "disturbance.force[" + std::to_string(i) + "]", -100, 100);
+    for (int i = 0; i < 3; ++i) p.push_force_n(i) = request_number(q["force"][i], "disturbance.force[" + std::to_string(i) + "]", -100, 100);
     if (p.push_force_n.norm() > 100) throw RequestError("disturbance.force", "|f| = " + std::to_string(p.push_force_n.norm()) + " N is above 100 N");
-    p.push_start_s = q.contains("start_s") ? number(q["start_s"], "disturbance.start_s", 0, 1e4) : 0.0;
-    p.push_duration_s = q.contains("duration_s") ? number(q["duration_s"], "disturbance.duration_s", 0, 60) : 0.5;
+    p.push_start_s = q.contains("start_s") ? request_number(q["start_s"], "disturbance.start_s", 0, 1e4) : 0.0;
+    p.push_duration_s = q.contains("duration_s") ? request_number(q["duration_s"], "disturbance.duration_s", 0, 60) : 0.5;
   }
-  if (params.contains("replan")) ec.max_replans = static_cast<int>(number(params["replan"], "replan", 0, 20));
-  if (params.contains("horizon_s")) ec.horizon_s = number(params["horizon_s"], "horizon_s", 0, 600, true);
+  if (params.contains("replan")) ec.max_replans = static_cast<int>(request_number(params["replan"], "replan", 0, 20));
+  if (params.contains("horizon_s")) ec.horizon_s = request_number(params["horizon_s"], "horizon_s", 0, 600, true);
   bool samples = true;
   if (params.contains("samples")) {
     if (!params["samples"].is_boolean()) throw RequestError("samples", "expected true or false");
     samples = params["samples"].get<bool>();
   }
   int which = 1;
-  if (params.contains("solution")) which = static_cast<int>(number(params["solution"], "solution", 1, 100));
+  if (params.contains("solution")) which = static_cast<int>(request_number(params["solution"], "solution", 1, 100));
 
   if (remaining_ms > 0) r.query.deadline_ms = r.query.deadline_ms ? std::min(*r.query.deadline_ms, remaining_ms) : remaining_ms;
   PlannerConfig pc;

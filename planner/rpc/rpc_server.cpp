@@ -26,11 +26,6 @@ namespace {
 
 constexpr std::size_t read_chunk_bytes = 64 * 1024;
 
-template <class T>
-void check_field(const char* name, T value, T lo, T hi) {
-  if (value < lo || value > hi)
-    throw std::invalid_argument(outside_message(name, static_cast<double>(value), static_cast<double>(lo), static_cast<double>(hi)));
-}
 
 int ms_until(SteadyClock::time_point now, SteadyClock::time_point t) {
   if (t <= now) return 0;
@@ -81,13 +76,13 @@ void send_parting_error(int fd, int code, const std::string& message) {
 
 void validate(const ServerConfig& c) {
   if (c.socket_path.empty() && c.listen_fd < 0) throw std::invalid_argument("socket_path must not be empty");
-  check_field("threads", c.threads, 1, 256);
-  check_field<std::size_t>("max_message_bytes", c.max_message_bytes, 1024, std::size_t{1} << 30);
-  check_field("idle_timeout_ms", c.idle_timeout_ms, 1, 86'400'000);
-  check_field("line_timeout_ms", c.line_timeout_ms, 1, 86'400'000);
-  check_field<std::size_t>("max_unsent_notification_bytes", c.max_unsent_notification_bytes, 1024, std::size_t{1} << 30);
-  check_field("max_connections", c.max_connections, 1, 4096);
-  check_field("shutdown_flush_ms", c.shutdown_flush_ms, 0, 60'000);
+  check_range("threads", c.threads, 1, 256);
+  check_range("max_message_bytes", static_cast<double>(c.max_message_bytes), 1024, static_cast<double>(std::size_t{1} << 30));
+  check_range("idle_timeout_ms", c.idle_timeout_ms, 1, 86'400'000);
+  check_range("line_timeout_ms", c.line_timeout_ms, 1, 86'400'000);
+  check_range("max_unsent_notification_bytes", static_cast<double>(c.max_unsent_notification_bytes), 1024, static_cast<double>(std::size_t{1} << 30));
+  check_range("max_connections", c.max_connections, 1, 4096);
+  check_range("shutdown_flush_ms", c.shutdown_flush_ms, 0, 60'000);
 }
 
 RpcServer::RpcServer(ServerConfig config, Dispatcher& dispatcher, ReloadHook reload)
