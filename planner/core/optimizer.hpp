@@ -73,11 +73,12 @@ struct CemConfig {
   double min_std_fraction = 1e-4;
   /// The convergence phase of a run that paused (CemRun: its best sample reached what the caller
   /// needed) and is resumed: the population per generation from then on; 0 keeps `population`;
-  /// [0, population]. The distribution is already narrow there, so far fewer samples refine it.
-  int converge_population = 0;
+  /// [0, population]. The distribution is already narrow there, so far fewer samples refine it
+  /// (a departure from the paper's fixed C; measured in docs/decisions/plan-speed.md).
+  int converge_population = 100;
   /// In the convergence phase, each generation keeps the previous generation's elites (their
   /// objective is known) and samples and evaluates only the rest of the population.
-  bool converge_keep_elites = false;
+  bool converge_keep_elites = true;
 };
 
 /// CEM-MD (paper Alg. 1): a diagonal Gaussian over the continuous variables (independent per

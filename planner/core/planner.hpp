@@ -99,8 +99,8 @@ struct PlannerConfig {
   /// CEM-MD only: a skeleton's run pauses as soon as its best subgoals reach the target with a final
   /// error below this (m / rad; capped at the reach threshold) within the violation tolerance, so the
   /// search learns "solved" without waiting for convergence; after the search each solution's run is
-  /// resumed to convergence (CemRun: the same samples as an uninterrupted run), so the returned plans
-  /// are those of the paper's Alg. 1. Departure from the paper: Alg. 2 gives the MCTS its reward
+  /// resumed to convergence (CemRun, with CemConfig's smaller convergence population; with
+  /// converge_population 0 the same samples as an uninterrupted run, the paper's Alg. 1). Departure from the paper: Alg. 2 gives the MCTS its reward
   /// after a converged optimisation; here the reward comes at the pause (measured on the benchmark:
   /// 6–9 generations instead of 20–40 to converge), which only changes when the search learns it.
   /// 0.01 is half the tightest CEM-MD error of paper Table II (0.02, NPM), so even a plan cut short

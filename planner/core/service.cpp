@@ -5,6 +5,7 @@
 
 #include "common/base/text.hpp"
 #include "common/store/value_units.hpp"
+#include "planner/core/optimizer.hpp"
 #include "planner/core/explanation.hpp"
 #include "planner/core/verification.hpp"
 
@@ -64,9 +65,17 @@ std::vector<std::string> missing_skills(const PlanService& service, const std::s
   return missing_of(it->second.geometry, service.library);
 }
 
+void check_optimizer_options(const nlohmann::json& options) {
+  if (!options.is_object()) throw std::invalid_argument("optimizer options: expected a JSON object {optimizer: {field: value}}, got " + options.dump());
+  for (const auto& [name, overrides] : options.items()) make_optimizer(name, overrides);
+}
+
 std::shared_ptr<const PlanService> make_plan_service(const std::vector<store::Model>& models,
-                                                     const std::vector<std::filesystem::path>& domain_dirs) {
+                                                     const std::vector<std::filesystem::path>& domain_dirs, double value_round,
+                                                     const nlohmann::json& optimizer_options) {
+  check_optimizer_options(optimizer_options);
   auto s = std::make_shared<PlanService>();
+  s->optimizer_options = optimizer_options;
   for (const auto& m : models) {
     try {
       store::require_reward_values(m);
@@ -74,7 +83,14 @@ std::shared_ptr<const PlanService> make_plan_service(const std::vector<store::Mo
       s->skipped.push_back(std::string("skill '") + m.skill + "': " + e.what());
       continue;
     }
-    s->library[m.skill] = m;
+    try {
+      store::Model planning = m;
+      s->value_rounding[m.skill] = round_value(planning, value_round);
+      s->library[m.skill] = std::move(planning);
+    } catch (const std::exception& e) {
+      s->skipped.push_back(std::string("skill '") + m.skill + "': " + e.what());
+      continue;
+    }
     try {
       s->models.emplace(m.skill, policy::skill_model_from(m));
     } catch (const std::exception& e) {
@@ -104,6 +120,7 @@ nlohmann::json serve_plan(const PlanService& service, const nlohmann::json& para
   if (remaining_ms > 0) r.query.deadline_ms = r.query.deadline_ms ? std::min(*r.query.deadline_ms, remaining_ms) : remaining_ms;
   PlannerConfig config;
   config.stop = stop;
+  if (service.optimizer_options.contains(r.query.optimizer)) config.optimizer_options = service.optimizer_options[r.query.optimizer];
   const DomainGeometry& geometry = r.domain->geometry;
   if (r.progress && progress)
     config.on_progress = [&](ProgressEvent event, const Solution& s, double elapsed_ms) {

@@ -16,6 +16,7 @@
 #include "common/store/model_store.hpp"
 #include "planner/core/planner.hpp"
 #include "planner/core/request.hpp"
+#include "planner/core/value_rounding.hpp"
 
 namespace lsp::planner {
 
@@ -26,14 +27,23 @@ struct PlanService {
   std::map<std::string, policy::SkillModel> models;
   /// "what: why" for each domain or model that could not be used.
   std::vector<std::string> skipped;
+  /// Per skill in `library`: how its value function was rounded for planning (value_rounding.hpp).
+  std::map<std::string, ValueRounding> value_rounding;
+  /// Optimiser name -> overrides of its config fields (make_optimizer) for every plan that uses it.
+  nlohmann::json optimizer_options = nlohmann::json::object();
 };
 
+/// Checks `options` (optimiser name -> config overrides) by building each optimiser; throws
+/// std::invalid_argument naming the optimiser, field, value and allowed range.
+void check_optimizer_options(const nlohmann::json& options);
+
 /// Builds the service: every model whose V is in reward units (store/value_units.hpp) goes into the
-/// library, and into `models` when a policy can be rebuilt
-/// from it; every directory with domain.pddl, problem.pddl and geometry.json becomes a domain. Failures
+/// library, its V rounded to `value_round` (relative accuracy, [0, 1), 0 = as stored; the policies in
+/// `models` keep the stored tensors), and into `models` when a policy can be rebuilt from it; every directory with domain.pddl, problem.pddl and geometry.json becomes a domain. Failures
 /// are listed in `skipped`, never thrown.
 std::shared_ptr<const PlanService> make_plan_service(const std::vector<store::Model>& models,
-                                                     const std::vector<std::filesystem::path>& domain_dirs);
+                                                     const std::vector<std::filesystem::path>& domain_dirs, double value_round = 0.0,
+                                                     const nlohmann::json& optimizer_options = nlohmann::json::object());
 
 /// The skills of `domain` that have no model in the service's library, sorted; empty when it can be
 /// planned in.

@@ -41,6 +41,15 @@ int main(int argc, char** argv) {
                                                             "1024-1073741824; a longer one gets an error and is "
                                                             "discarded up to its newline without being buffered")
       ->check(CLI::Range(std::size_t{1024}, std::size_t{1} << 30))->capture_default_str();
+  app.add_option("--value-round", load.value_round, "Relative accuracy (Frobenius, of the whole grid) each skill's value "
+                                                    "function is SVD-rounded to for planning, [0, 1); 0 plans with V as "
+                                                    "stored. Lower ranks make every objective evaluation cheaper; the "
+                                                    "store and the policies keep the full tensors")
+      ->check(CLI::Range(0.0, 0.999999))->capture_default_str();
+  std::string optimizer_options;
+  app.add_option("--optimizer-options", optimizer_options, "Config overrides of the optimisers for every plan, a JSON object "
+                                                           "{optimizer: {field: value}}, e.g. '{\"cem-md\": {\"population\": 500}}' "
+                                                           "(fields and ranges: lsp-plan-bench optimizers --help); default none");
   app.add_flag("--allow-partial", load.allow_partial, "Start (and reload) even if some model or domain files fail "
                                                       "to load: skip and report them (default: refuse to start)");
   app.add_option("--idle-timeout-ms", server.idle_timeout_ms, "Close a connection that has no request in flight and "
@@ -69,6 +78,16 @@ int main(int argc, char** argv) {
   spdlog::set_level(spdlog::level::from_str(log_level));
   load.store_dir = store_dir;
   load.domains_dir = domains_dir;
+  if (!optimizer_options.empty()) {
+    load.optimizer_options = nlohmann::json::parse(optimizer_options, nullptr, false);
+    try {
+      if (load.optimizer_options.is_discarded()) throw std::invalid_argument("not JSON: " + optimizer_options);
+      check_optimizer_options(load.optimizer_options);
+    } catch (const std::exception& e) {
+      spdlog::error("--optimizer-options: {}", e.what());
+      return 2;
+    }
+  }
 
   try {
     server.listen_fd = inherited_listen_fd();

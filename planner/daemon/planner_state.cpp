@@ -156,8 +156,17 @@ std::shared_ptr<const PlannerState> load_planner_state(const PlannerStateOptions
     for (const auto& s : state->skills) models.push_back(s.model);
     std::vector<fs::path> dirs;
     for (const auto& d : state->domains) dirs.push_back(d.dir);
-    state->plan_service = make_plan_service(models, dirs);
+    state->plan_service = make_plan_service(models, dirs, options.value_round, options.optimizer_options);
     for (const auto& k : state->plan_service->skipped) spdlog::info("plan service: {}", k);
+    for (auto& s : state->skills) {
+      const auto it = state->plan_service->value_rounding.find(s.name);
+      if (it == state->plan_service->value_rounding.end()) continue;
+      s.summary["planning_value"] = to_json(it->second);
+      spdlog::info("{}: value rounded for planning at {:g}: max rank {} -> {}, max change {:.3g} of V's range over {} random states", s.name,
+                   it->second.rel_tol, *std::max_element(it->second.ranks_before.begin(), it->second.ranks_before.end()),
+                   *std::max_element(it->second.ranks_after.begin(), it->second.ranks_after.end()), it->second.max_error_fraction,
+                   it->second.probes);
+    }
     // A domain whose skills are not all in the store cannot be planned in: said at every load, listed
     // under `skipped` and in `unplannable` (its plans fail with not_ready; see check_reload).
     for (const auto& [name, domain] : state->plan_service->domains) {

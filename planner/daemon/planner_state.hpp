@@ -26,6 +26,11 @@ struct PlannerStateOptions {
   std::filesystem::path domains_dir;
   /// true: a file that fails to load is skipped and reported; false: it fails the whole load.
   bool allow_partial = false;
+  /// Relative accuracy the planner's copy of each value function is rounded to, [0, 1); 0 = as stored
+  /// (planner/core/value_rounding.hpp).
+  double value_round = 1e-3;
+  /// Optimiser name -> config overrides for every plan (PlanService::optimizer_options).
+  nlohmann::json optimizer_options = nlohmann::json::object();
 };
 
 struct LoadedSkill {

@@ -139,13 +139,15 @@ TEST_CASE("a stop request or a passed deadline ends the search as a timeout", "[
   CHECK(late.stats.status == "timeout");
 }
 
-TEST_CASE("Pausing CEM at the first good-enough subgoals leaves the returned plans unchanged", "[lsp]") {
+TEST_CASE("Without a convergence phase, pausing CEM at the first good-enough subgoals leaves the returned plans unchanged", "[lsp]") {
   const auto lib = test::synthetic_library();
   for (const std::string name : {"npm", "pm"}) {
     const PlanningDomain d = load_planning_domain(test::domains_dir() + "/" + name);
     std::mt19937_64 rng(3);
     const PlanQuery q = query_for(d, test::random_target(d, rng, true), 5);
     PlannerConfig paused, whole;
+    paused.optimizer_options = {{"converge_population", 0}, {"converge_keep_elites", false}};
+    whole.optimizer_options = paused.optimizer_options;
     whole.first_solution_error = 0.0;
     const PlanResult a = plan(d, lib, q, paused), b = plan(d, lib, q, whole);
     REQUIRE(a.solutions.size() == b.solutions.size());

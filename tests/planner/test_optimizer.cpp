@@ -131,10 +131,13 @@ TEST_CASE("optimiser options are validated with the field named", "[optimizer]")
   REQUIRE_NOTHROW(make_optimizer("cem-md", {{"population", 50}, {"converge_population", 20}, {"converge_keep_elites", true}}));
 }
 
-TEST_CASE("A CEM run paused and resumed gives exactly the uninterrupted run", "[optimizer]") {
+TEST_CASE("Without a convergence phase a CEM run paused and resumed gives exactly the uninterrupted run", "[optimizer]") {
   auto f = mixed_quadratic();
-  const OptimizerResult whole = CemMd().optimize(f, 11);
-  CemRun run(f, CemConfig{}, std::mt19937_64(11));
+  CemConfig paper;  // Alg. 1 as written: one population size throughout
+  paper.converge_population = 0;
+  paper.converge_keep_elites = false;
+  const OptimizerResult whole = CemMd(paper).optimize(f, 11);
+  CemRun run(f, paper, std::mt19937_64(11));
   int pauses = 0;
   // Pause at every improvement for a while: each pause must leave the sampling state untouched.
   while (!run.finished()) {
@@ -146,4 +149,27 @@ TEST_CASE("A CEM run paused and resumed gives exactly the uninterrupted run", "[
   CHECK(r.evaluations == whole.evaluations);
   CHECK(r.objective == whole.objective);  // bit-identical: the same samples in the same order
   CHECK(r.z == whole.z);
+}
+
+TEST_CASE("The convergence phase refines a paused run with fewer samples and never loses its best", "[optimizer]") {
+  auto f = mixed_quadratic();
+  const CemConfig c;  // defaults: a smaller, elite-keeping population after the first pause
+  REQUIRE(c.converge_population > 0);
+  REQUIRE(c.converge_population < c.population);
+  CemRun run(f, c, std::mt19937_64(11));
+  run.run([](const Eigen::VectorXd&) { return true; });  // pause at the first improvement
+  REQUIRE_FALSE(run.finished());
+  const double at_pause = run.result().objective;
+  const long evaluations_at_pause = run.result().evaluations;
+  const int generations_at_pause = run.result().iterations;
+  run.run();
+  const OptimizerResult& r = run.result();
+  CHECK(r.objective >= at_pause);
+  // Every generation after the pause evaluates at most converge_population new samples.
+  CHECK(r.evaluations - evaluations_at_pause <= static_cast<long>(r.iterations - generations_at_pause) * c.converge_population);
+  CemConfig paper = c;
+  paper.converge_population = 0;
+  paper.converge_keep_elites = false;
+  const OptimizerResult whole = CemMd(paper).optimize(f, 11);
+  CHECK(r.evaluations < whole.evaluations);
 }
