@@ -1,7 +1,7 @@
 # Planner tests, one executable per part. To add a part: append it to the list.
 lsp_add_test(test_planner_pddl SOURCES test_pddl.cpp LIBS lsp_pddl)
 target_compile_definitions(test_planner_pddl PRIVATE LSP_DOMAINS_DIR="${PROJECT_SOURCE_DIR}/models/domains")
-foreach(part geometry optimizer mcts lsp request verification service bench folded symbolic_start)
+foreach(part geometry optimizer mcts lsp request verification service bench folded symbolic_start value_rounding)
   lsp_add_test(test_planner_${part} SOURCES test_${part}.cpp LIBS lsp_planner lsp_bench_data)
   target_compile_definitions(test_planner_${part} PRIVATE LSP_DOMAINS_DIR="${PROJECT_SOURCE_DIR}/models/domains")
 endforeach()
