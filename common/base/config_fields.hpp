@@ -1,6 +1,6 @@
 #pragma once
-// A config struct's fields listed once — name, member, allowed range — and read from JSON and checked
-// from that one list, so the parser and the validator cannot drift.
+// A config struct's fields listed once — name, member, allowed range — and read from JSON, written to
+// JSON and checked from that one list, so the parser, the printer and the validator cannot drift.
 
 #include <cmath>
 #include <stdexcept>
@@ -38,6 +38,31 @@ void check_fields(const std::vector<ConfigField<C>>& fields, const C& c, const s
     if (f.flag) continue;
     const double v = f.whole ? static_cast<double>(c.*(f.whole)) : c.*(f.real);
     check_range(name + "." + f.key, v, f.lo, f.hi, f.lo_open, f.hi_open);
+  }
+}
+
+/// Throws std::invalid_argument("LABEL: VALUE is outside [LO, HI]") when field `key` of `c` is outside
+/// its range (a flag that sets one field names the flag as LABEL); std::logic_error for a key the list
+/// does not have.
+template <class C>
+void check_field(const std::vector<ConfigField<C>>& fields, const std::string& key, const C& c, const std::string& label) {
+  for (const auto& f : fields) {
+    if (key != f.key) continue;
+    if (f.flag) return;
+    const double v = f.whole ? static_cast<double>(c.*(f.whole)) : c.*(f.real);
+    check_range(label, v, f.lo, f.hi, f.lo_open, f.hi_open);
+    return;
+  }
+  throw std::logic_error("check_field: no field '" + key + "'");
+}
+
+/// Every field of `c` into the JSON object `out` under its key (whole numbers as integers).
+template <class C>
+void write_fields(const std::vector<ConfigField<C>>& fields, const C& c, nlohmann::json& out) {
+  for (const auto& f : fields) {
+    if (f.flag) out[f.key] = c.*(f.flag);
+    else if (f.whole) out[f.key] = c.*(f.whole);
+    else out[f.key] = c.*(f.real);
   }
 }
 

@@ -46,10 +46,10 @@ TEST_CASE("lsp-train exits 2 with a one-line message on bad input", "[lsp-train]
   };
   const Case cases[] = {
       {"train shove" + store, "unknown skill 'shove'; allowed: push, pivot, pull, pick, place, all"},
-      {"train push --eps 0" + store, "--eps = 0"},
-      {"train push --eps -1" + store, "allowed > 0"},
-      {"train push --rmax 0" + store, "--rmax = 0 is out of range; allowed >= 1"},
-      {"train push --nodes 1" + store, "--nodes = 1 is out of range; allowed [2, 100000]"},
+      {"train push --eps 0" + store, "--eps: 0 is outside (0, inf)"},
+      {"train push --eps -1" + store, "--eps: -1 is outside (0, inf)"},
+      {"train push --rmax 0" + store, "--rmax: 0 is outside [1, 2147483647]"},
+      {"train push --nodes 1" + store, "--nodes: 1 is outside [2, 100000]"},
       {"train push --profile fast" + store, "--profile"},
       {"train push --threads -3" + store, "--threads = -3"},
       {"eval shove" + store, "unknown skill 'shove'"},

@@ -68,13 +68,13 @@ TEST_CASE("train_skills shares the pick model with place and both load", "[train
 TEST_CASE("resolve_profile names the flag and the range of a bad override", "[trainer]") {
   trainer::TrainRequest r;
   r.eps = 0.0;
-  REQUIRE_THROWS_WITH(trainer::resolve_profile("push", r), Catch::StartsWith("--eps = 0") && Catch::Contains("> 0"));
+  REQUIRE_THROWS_WITH(trainer::resolve_profile("push", r), Catch::StartsWith("--eps: 0 is outside (0, inf)"));
   r = {};
   r.rmax = 0;
-  REQUIRE_THROWS_WITH(trainer::resolve_profile("push", r), Catch::StartsWith("--rmax = 0") && Catch::Contains(">= 1"));
+  REQUIRE_THROWS_WITH(trainer::resolve_profile("push", r), Catch::StartsWith("--rmax: 0 is outside [1, "));
   r = {};
   r.nodes = 1;
-  REQUIRE_THROWS_WITH(trainer::resolve_profile("pull", r), Catch::StartsWith("--nodes = 1") && Catch::Contains("[2, 100000]"));
+  REQUIRE_THROWS_WITH(trainer::resolve_profile("pull", r), Catch::StartsWith("--nodes: 1 is outside [2, 100000]"));
   r = {};
   r.profile = "fast";
   REQUIRE_THROWS_WITH(trainer::resolve_profile("pull", r), Catch::StartsWith("--profile") && Catch::Contains("quick, paper, tiny"));

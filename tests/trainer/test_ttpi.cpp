@@ -158,19 +158,19 @@ TEST_CASE("TTPI refuses bad configurations with the field and range", "[ttpi]") 
   const test::IntegratorSkill skill(5, 0.9);
   trainer::TtpiConfig c;
   c.iterations = 0;
-  REQUIRE_THROWS_WITH(trainer::train_ttpi(skill, c), Catch::Contains("iterations = 0") && Catch::Contains("[1, 100000]"));
+  REQUIRE_THROWS_WITH(trainer::train_ttpi(skill, c), Catch::Contains("TtpiConfig.iterations: 0 is outside [1, 100000]"));
   c = {};
   c.value_cross.eps = 0.0;
   REQUIRE_THROWS_WITH(trainer::train_ttpi(skill, c), Catch::Contains("value_cross.eps"));
   c = {};
   c.advantage_cross.rmax = 0;
-  REQUIRE_THROWS_WITH(trainer::train_ttpi(skill, c), Catch::Contains("advantage_cross.rmax = 0"));
+  REQUIRE_THROWS_WITH(trainer::train_ttpi(skill, c), Catch::Contains("TtpiConfig.advantage_cross.rmax: 0 is outside [1, "));
   c = {};
   c.evaluation_steps = 0;
-  REQUIRE_THROWS_WITH(trainer::train_ttpi(skill, c), Catch::Contains("evaluation_steps = 0") && Catch::Contains("[1, 10000]"));
+  REQUIRE_THROWS_WITH(trainer::train_ttpi(skill, c), Catch::Contains("TtpiConfig.evaluation_steps: 0 is outside [1, 10000]"));
   c = {};
   c.evaluation_tolerance = 1.0;
-  REQUIRE_THROWS_WITH(trainer::train_ttpi(skill, c), Catch::Contains("evaluation_tolerance") && Catch::Contains("[0, 1)"));
+  REQUIRE_THROWS_WITH(trainer::train_ttpi(skill, c), Catch::Contains("TtpiConfig.evaluation_tolerance: 1 is outside [0, 1)"));
 }
 
 TEST_CASE("TTPI stops when the callback says so and keeps the last completed iteration", "[ttpi]") {

@@ -73,7 +73,7 @@ void run(const SkillsCli& cli) {
 
 void add_skills_bench(CLI::App& app) {
   auto cli = std::make_shared<SkillsCli>();
-  cli->req.skills = {"push", "pivot", "pull", "pick", "place"};
+  cli->req.skills = skills::skill_names();  // the library, in registry order
   cli->req.methods = {"ttpi", "sac", "ppo"};
   cli->req.budgets = {"quick"};
   CLI::App* sub = app.add_subcommand(

@@ -116,10 +116,17 @@ int run_eval(const std::string& skill, const fs::path& store, std::optional<int>
   check_skill(skill, false);
   set_threads(threads);
   if (format != "text" && format != "json") throw InputError("--format = '" + format + "' is not allowed; allowed: text, json");
-  if (starts && (*starts < 0 || *starts > 10000000)) throw InputError("--starts = " + std::to_string(*starts) + " is out of range; allowed [0, 1e7]");
-  if (pairs && (*pairs < 0 || *pairs > 10000000)) throw InputError("--pairs = " + std::to_string(*pairs) + " is out of range; allowed [0, 1e7]");
+  try {
+    trainer::EvalConfig flags;
+    flags.starts = starts.value_or(flags.starts), flags.pairs = pairs.value_or(flags.pairs);
+    flags.start_fraction = fraction.value_or(flags.start_fraction);
+    check_field(trainer::eval_fields(), "starts", flags, "--starts");
+    check_field(trainer::eval_fields(), "pairs", flags, "--pairs");
+    check_field(trainer::eval_fields(), "start_fraction", flags, "--start-fraction");
+  } catch (const std::invalid_argument& e) {
+    throw InputError(e.what());
+  }
   if (horizon && (*horizon < 1 || *horizon > 10000000)) throw InputError("--horizon = " + std::to_string(*horizon) + " is out of range; allowed [1, 1e7]");
-  if (fraction && !(*fraction > 0.0 && *fraction <= 1.0)) throw InputError("--start-fraction = " + std::to_string(*fraction) + " is out of range; allowed (0, 1]");
   check_store_dir(store);
   const policy::SkillModel m = policy::load_skill_model(store, skill);
   trainer::EvalConfig cfg;

@@ -44,15 +44,15 @@ tt::PointBatch sample_states(const tt::Grid& grid, int n, double fraction, std::
   return x;
 }
 
-void validate(const EvalConfig& c) {
-  auto bad = [](const std::string& f, const std::string& v, const std::string& range) {
-    throw std::invalid_argument("EvalConfig." + f + " = " + v + " is out of range; allowed " + range);
-  };
-  if (c.starts < 0 || c.starts > 10000000) bad("starts", std::to_string(c.starts), "[0, 1e7]");
-  if (c.pairs < 0 || c.pairs > 10000000) bad("pairs", std::to_string(c.pairs), "[0, 1e7]");
-  if (!(c.start_fraction > 0.0 && c.start_fraction <= 1.0)) bad("start_fraction", std::to_string(c.start_fraction), "(0, 1]");
-  if (!(c.pair_fraction > 0.0 && c.pair_fraction <= 1.0)) bad("pair_fraction", std::to_string(c.pair_fraction), "(0, 1]");
+const std::vector<ConfigField<EvalConfig>>& eval_fields() {
+  using F = ConfigField<EvalConfig>;
+  static const std::vector<F> f = {F::integer("starts", &EvalConfig::starts, 0, 1e7), F::integer("pairs", &EvalConfig::pairs, 0, 1e7),
+                                   F::number("start_fraction", &EvalConfig::start_fraction, 0.0, 1.0, true),
+                                   F::number("pair_fraction", &EvalConfig::pair_fraction, 0.0, 1.0, true)};
+  return f;
 }
+
+void validate(const EvalConfig& c) { check_fields(eval_fields(), c, "EvalConfig"); }
 
 tt::PointBatch evaluation_pairs(const tt::Grid& grid, const EvalConfig& c) {
   validate(c);

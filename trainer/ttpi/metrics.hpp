@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 
+#include "common/base/config_fields.hpp"
 #include "common/policy/rollout.hpp"
 #include "common/skills/skill.hpp"
 #include "common/tt/grid.hpp"
@@ -50,7 +51,11 @@ struct EvalResult {
   double seconds = 0.0;
 };
 
-/// Throws std::invalid_argument naming the field, the bad value and the allowed range.
+/// EvalConfig's scalar fields and their ranges (the rollout and the seed apart): what validate checks,
+/// the JSON reader and writer use and `lsp-train eval`'s flags are checked against.
+const std::vector<ConfigField<EvalConfig>>& eval_fields();
+
+/// Throws std::invalid_argument("EvalConfig.FIELD: VALUE is outside [LO, HI]").
 void validate(const EvalConfig& config);
 
 /// The pair states evaluate() uses for config: rows (2p, 2p + 1) are pair p (drawn after the starts,

@@ -68,8 +68,7 @@ TrainingProfile make_profile(const std::string& profile, const std::string& skil
 }
 
 void set_state_nodes(TrainingProfile& p, int nodes) {
-  if (nodes < 2 || nodes > 100000)
-    throw std::invalid_argument("nodes = " + std::to_string(nodes) + " is out of range; allowed [2, 100000]");
+  check_range("nodes", nodes, 2, 100000);
   const auto probe = skills::make_skill(p.skill);
   for (const auto& a : probe->state_grid().axes())
     if (!a.is_categorical()) p.skill_overrides["state_grid"][a.name()] = {{"nodes", nodes}};
@@ -83,48 +82,34 @@ nlohmann::json to_json(const tt::CrossOptions& o) {
 }
 
 nlohmann::json to_json(const TtpiConfig& c) {
-  return {{"iterations", c.iterations},
-          {"value_backups", c.value_backups},
-          {"evaluation_steps", c.evaluation_steps},
-          {"evaluation_tolerance", c.evaluation_tolerance},
-          {"residual_points", c.residual_points},
-          {"final_evaluation_backups", c.final_evaluation_backups},
-          {"final_evaluation_steps", c.final_evaluation_steps},
-          {"value_cross", to_json(c.value_cross)},
-          {"advantage_cross", to_json(c.advantage_cross)},
-          {"value_round", c.value_round},
-          {"value_rank", c.value_rank},
-          {"advantage_round", c.advantage_round},
-          {"warm_start", c.warm_start},
-          {"top_k", c.policy.top_k},
-          {"refine", c.policy.refine},
-          {"shift_margin", c.policy.shift_margin},
-          {"validation_starts", c.validation_starts},
-          {"validation_fraction", c.validation_fraction},
-          {"validation_steps", c.validation_rollout.steps},
-          {"keep_best", c.keep_best},
-          {"stop_patience", c.stop_patience},
-          {"seed", c.seed}};
+  nlohmann::json j = nlohmann::json::object();
+  write_fields(ttpi_fields(), c, j);
+  j["value_cross"] = to_json(c.value_cross);
+  j["advantage_cross"] = to_json(c.advantage_cross);
+  j["top_k"] = c.policy.top_k;
+  j["refine"] = c.policy.refine;
+  j["shift_margin"] = c.policy.shift_margin;
+  j["validation_steps"] = c.validation_rollout.steps;
+  j["seed"] = c.seed;
+  return j;
 }
 
 nlohmann::json to_json(const EvalConfig& c) {
-  return {{"starts", c.starts},
-          {"pairs", c.pairs},
-          {"start_fraction", c.start_fraction},
-          {"pair_fraction", c.pair_fraction},
-          {"horizon_steps", c.rollout.steps},
-          {"seed", c.seed}};
+  nlohmann::json j = nlohmann::json::object();
+  write_fields(eval_fields(), c, j);
+  j["horizon_steps"] = c.rollout.steps;
+  j["seed"] = c.seed;
+  return j;
 }
 
 EvalConfig eval_config_from_json(const nlohmann::json& j, EvalConfig d) {
   if (!j.is_object()) return d;
-  d.starts = j.value("starts", d.starts);
-  d.pairs = j.value("pairs", d.pairs);
-  d.start_fraction = j.value("start_fraction", d.start_fraction);
-  d.pair_fraction = j.value("pair_fraction", d.pair_fraction);
+  nlohmann::json fields = j;
   d.rollout.steps = j.value("horizon_steps", d.rollout.steps);
   d.seed = j.value("seed", d.seed);
-  return d;
+  fields.erase("horizon_steps");
+  fields.erase("seed");
+  return read_fields(eval_fields(), fields, "evaluation", d);
 }
 
 }  // namespace lsp::trainer

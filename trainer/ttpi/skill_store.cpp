@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 
 #include <spdlog/spdlog.h>
 
+#include "common/base/text.hpp"
 #include "common/store/value_units.hpp"
 
 #ifndef LSP_VERSION
@@ -51,45 +53,38 @@ TrainingProfile resolve_profile(const std::string& skill, const TrainRequest& r)
     throw std::invalid_argument("SKILL: " + msg);
   }
   if (r.iterations) {
-    if (*r.iterations < 1 || *r.iterations > 100000)
-      throw std::invalid_argument("--iterations = " + std::to_string(*r.iterations) + " is out of range; allowed [1, 100000]");
     p.ttpi.iterations = *r.iterations;
+    check_field(ttpi_fields(), "iterations", p.ttpi, "--iterations");
   }
   if (r.backups) {
-    if (*r.backups < 1 || *r.backups > 1000)
-      throw std::invalid_argument("--backups = " + std::to_string(*r.backups) + " is out of range; allowed [1, 1000]");
     p.ttpi.value_backups = *r.backups;
+    check_field(ttpi_fields(), "value_backups", p.ttpi, "--backups");
   }
   if (r.evaluation_steps) {
-    if (*r.evaluation_steps < 1 || *r.evaluation_steps > 10000)
-      throw std::invalid_argument("--evaluation-steps = " + std::to_string(*r.evaluation_steps) + " is out of range; allowed [1, 10000]");
     p.ttpi.evaluation_steps = *r.evaluation_steps;
+    check_field(ttpi_fields(), "evaluation_steps", p.ttpi, "--evaluation-steps");
   }
   if (r.evaluation_tolerance) {
-    if (!(*r.evaluation_tolerance >= 0.0 && *r.evaluation_tolerance < 1.0))
-      throw std::invalid_argument("--evaluation-tolerance = " + std::to_string(*r.evaluation_tolerance) + " is out of range; allowed [0, 1)");
     p.ttpi.evaluation_tolerance = *r.evaluation_tolerance;
+    check_field(ttpi_fields(), "evaluation_tolerance", p.ttpi, "--evaluation-tolerance");
   }
   if (r.top_k) {
-    if (*r.top_k < 1 || *r.top_k > 1000000)
-      throw std::invalid_argument("--top-k = " + std::to_string(*r.top_k) + " is out of range; allowed [1, 1000000]");
+    check_range("--top-k", *r.top_k, 1, 1e6);
     p.ttpi.policy.top_k = *r.top_k;
   }
   if (r.seed) p.ttpi.seed = *r.seed;
   if (r.eps) {
-    if (!(*r.eps > 0.0) || !std::isfinite(*r.eps))
-      throw std::invalid_argument("--eps = " + std::to_string(*r.eps) + " is out of range; allowed > 0 (finite)");
+    check_range("--eps", *r.eps, 0.0, std::numeric_limits<double>::infinity(), true, true);
     p.ttpi.value_cross.eps = *r.eps;
     p.ttpi.advantage_cross.eps = *r.eps;
   }
   if (r.rmax) {
-    if (*r.rmax < 1) throw std::invalid_argument("--rmax = " + std::to_string(*r.rmax) + " is out of range; allowed >= 1");
+    check_range("--rmax", *r.rmax, 1, std::numeric_limits<int>::max());
     p.ttpi.value_cross.rmax = *r.rmax;
     p.ttpi.advantage_cross.rmax = *r.rmax;
   }
   if (r.nodes) {
-    if (*r.nodes < 2 || *r.nodes > 100000)
-      throw std::invalid_argument("--nodes = " + std::to_string(*r.nodes) + " is out of range; allowed [2, 100000]");
+    check_range("--nodes", *r.nodes, 2, 100000);
     set_state_nodes(p, *r.nodes);
   }
   return p;

@@ -12,6 +12,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "common/base/text.hpp"
 #include "common/tt/optimize.hpp"
 #include "trainer/ttpi/metrics.hpp"
 
@@ -34,12 +35,10 @@ std::uint64_t derive_seed(std::uint64_t seed, int iteration, int stream) {
 }
 
 void check_cross(const tt::CrossOptions& o, const std::string& name) {
-  auto bad = [&](const std::string& f, const std::string& v, const std::string& range) {
-    throw std::invalid_argument("TtpiConfig." + name + "." + f + " = " + v + " is out of range; allowed " + range);
-  };
-  if (!(o.eps > 0.0) || !std::isfinite(o.eps)) bad("eps", std::to_string(o.eps), "(0, inf)");
-  if (o.rmax < 1) bad("rmax", std::to_string(o.rmax), ">= 1");
-  if (o.max_sweeps < 1) bad("max_sweeps", std::to_string(o.max_sweeps), ">= 1");
+  const std::string at = "TtpiConfig." + name + ".";
+  check_range(at + "eps", o.eps, 0.0, std::numeric_limits<double>::infinity(), true, true);
+  check_range(at + "rmax", o.rmax, 1, std::numeric_limits<int>::max());
+  check_range(at + "max_sweeps", o.max_sweeps, 1, std::numeric_limits<int>::max());
 }
 
 // a / b, b a range (>= 0): 0 when both vanish, infinity when only b does.
@@ -122,32 +121,36 @@ class StepCache {
 
 }  // namespace
 
+const std::vector<ConfigField<TtpiConfig>>& ttpi_fields() {
+  using F = ConfigField<TtpiConfig>;
+  using C = TtpiConfig;
+  static const std::vector<F> f = {
+      F::integer("iterations", &C::iterations, 1, 100000),
+      F::integer("value_backups", &C::value_backups, 1, 1000),
+      F::integer("evaluation_steps", &C::evaluation_steps, 1, 10000),
+      F::number("evaluation_tolerance", &C::evaluation_tolerance, 0.0, 1.0, false, true),
+      F::integer("residual_points", &C::residual_points, 1, 1e6),
+      F::integer("final_evaluation_backups", &C::final_evaluation_backups, 0, 100000),
+      F::integer("final_evaluation_steps", &C::final_evaluation_steps, 0, 10000),
+      F::number("value_round", &C::value_round, 0.0, 1.0, false, true),
+      F::integer("value_rank", &C::value_rank, 0, 100000),
+      F::number("advantage_round", &C::advantage_round, 0.0, 1.0, false, true),
+      F::boolean("warm_start", &C::warm_start),
+      F::integer("validation_starts", &C::validation_starts, 0, 1e6),
+      F::number("validation_fraction", &C::validation_fraction, 0.0, 1.0, true),
+      F::boolean("keep_best", &C::keep_best),
+      F::integer("stop_patience", &C::stop_patience, 0, 100000)};
+  return f;
+}
+
 void validate(const TtpiConfig& c) {
-  auto bad = [](const std::string& f, const std::string& v, const std::string& range) {
-    throw std::invalid_argument("TtpiConfig." + f + " = " + v + " is out of range; allowed " + range);
-  };
-  if (c.iterations < 1 || c.iterations > 100000) bad("iterations", std::to_string(c.iterations), "[1, 100000]");
-  if (c.value_backups < 1 || c.value_backups > 1000) bad("value_backups", std::to_string(c.value_backups), "[1, 1000]");
-  if (c.evaluation_steps < 1 || c.evaluation_steps > 10000) bad("evaluation_steps", std::to_string(c.evaluation_steps), "[1, 10000]");
-  if (!(c.evaluation_tolerance >= 0.0 && c.evaluation_tolerance < 1.0))
-    bad("evaluation_tolerance", std::to_string(c.evaluation_tolerance), "[0, 1)");
-  if (c.final_evaluation_steps < 0 || c.final_evaluation_steps > 10000)
-    bad("final_evaluation_steps", std::to_string(c.final_evaluation_steps), "[0, 10000]");
-  if (c.final_evaluation_backups < 0 || c.final_evaluation_backups > 100000)
-    bad("final_evaluation_backups", std::to_string(c.final_evaluation_backups), "[0, 100000]");
-  if (c.residual_points < 1 || c.residual_points > 1000000) bad("residual_points", std::to_string(c.residual_points), "[1, 1000000]");
+  check_fields(ttpi_fields(), c, "TtpiConfig");
   check_cross(c.value_cross, "value_cross");
   check_cross(c.advantage_cross, "advantage_cross");
-  if (!(c.value_round >= 0.0 && c.value_round < 1.0)) bad("value_round", std::to_string(c.value_round), "[0, 1)");
-  if (c.value_rank < 0 || c.value_rank > 100000) bad("value_rank", std::to_string(c.value_rank), "[0, 100000]");
-  if (!(c.advantage_round >= 0.0 && c.advantage_round < 1.0)) bad("advantage_round", std::to_string(c.advantage_round), "[0, 1)");
-  if (c.policy.top_k < 1 || c.policy.top_k > 1000000) bad("policy.top_k", std::to_string(c.policy.top_k), "[1, 1000000]");
-  if (!(c.policy.shift_margin >= 0.0 && c.policy.shift_margin <= 1e6)) bad("policy.shift_margin", std::to_string(c.policy.shift_margin), "[0, 1e6]");
-  if (c.validation_starts < 0 || c.validation_starts > 1000000) bad("validation_starts", std::to_string(c.validation_starts), "[0, 1000000]");
-  if (!(c.validation_fraction > 0.0 && c.validation_fraction <= 1.0)) bad("validation_fraction", std::to_string(c.validation_fraction), "(0, 1]");
-  if (c.stop_patience < 0 || c.stop_patience > 100000) bad("stop_patience", std::to_string(c.stop_patience), "[0, 100000]");
-  if (c.validation_rollout.steps < 1) bad("validation_rollout.steps", std::to_string(c.validation_rollout.steps), ">= 1");
-  if (c.validation_rollout.block < 1) bad("validation_rollout.block", std::to_string(c.validation_rollout.block), ">= 1");
+  check_range("TtpiConfig.policy.top_k", c.policy.top_k, 1, 1e6);
+  check_range("TtpiConfig.policy.shift_margin", c.policy.shift_margin, 0.0, 1e6);
+  check_range("TtpiConfig.validation_rollout.steps", c.validation_rollout.steps, 1, std::numeric_limits<int>::max());
+  check_range("TtpiConfig.validation_rollout.block", c.validation_rollout.block, 1, std::numeric_limits<int>::max());
 }
 
 TtpiResult train_ttpi(const skills::Skill& skill, const TtpiConfig& c, const IterationCallback& callback) {

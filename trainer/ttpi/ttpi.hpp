@@ -10,6 +10,7 @@
 #include <functional>
 #include <vector>
 
+#include "common/base/config_fields.hpp"
 #include "common/policy/rollout.hpp"
 #include "common/policy/tt_policy.hpp"
 #include "common/skills/skill.hpp"
@@ -142,7 +143,11 @@ struct TtpiResult {
 /// model is that of the current iteration); returning false stops training after that iteration.
 using IterationCallback = std::function<bool(const IterationStats&, const TtpiResult&)>;
 
-/// Throws std::invalid_argument naming the field, the bad value and the allowed range.
+/// TtpiConfig's scalar fields and their ranges: what validate checks, to_json writes and the
+/// training flags are checked against (the nested crosses, policy and rollout are checked apart).
+const std::vector<ConfigField<TtpiConfig>>& ttpi_fields();
+
+/// Throws std::invalid_argument("TtpiConfig.FIELD: VALUE is outside [LO, HI]").
 void validate(const TtpiConfig& config);
 
 /// Runs TTPI on the skill. Logs one spdlog info line per iteration and a summary. Deterministic for a
