@@ -53,7 +53,7 @@ struct DaemonConfig {
 };
 
 // The service's targets with 16 clients: throughput (plans/s) and p99 latency (ms).
-constexpr double kThroughputTarget = 50.0, kP99TargetMs = 100.0;
+constexpr double kThroughputTarget = 200.0, kP99TargetMs = 100.0;
 
 // A child lsp-plannerd; the destructor stops it (SIGTERM, then SIGKILL after 10 s) if still running.
 class Daemon {
@@ -257,7 +257,7 @@ void add_daemon_bench(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "daemon",
       "lsp-plannerd on a temporary socket, 1/4/16 concurrent clients sending plan requests for random targets on npm, ppm and "
-      "pm: throughput (plans/s), latency p50/p99 (ms, client round trip), failed requests; targets with 16 clients: >= 50 plans/s, "
+      "pm: throughput (plans/s), latency p50/p99 (ms, client round trip), failed requests; targets with 16 clients: >= 200 plans/s, "
       "p99 < 100 ms, 0 failures");
   sub->add_option("--store", cfg->store, "model store the daemon loads (missing skills are trained with --train-profile) (default: models/store)");
   sub->add_option("--domains", cfg->domains, "directory of the domain folders (default: models/domains)");
