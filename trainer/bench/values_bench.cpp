@@ -23,6 +23,7 @@
 #include "common/policy/rollout.hpp"
 #include "common/policy/skill_model.hpp"
 #include "common/report/bench_report.hpp"
+#include "common/skills/skill.hpp"
 #include "trainer/bench/commands.hpp"
 #include "trainer/bench/lattice_dp.hpp"
 #include "trainer/bench/value_check.hpp"
@@ -87,7 +88,7 @@ void add_values_bench(CLI::App& app) {
       "stored policy (push, pick); columns corr, mean/max |V - ref| over the reference's range, slope d ref / d V, value prediction "
       "against the reference, success of the policy and of the DP-greedy policy");
   sub->add_option("--store", cfg->store, "model store directory with the trained skills")->required();
-  sub->add_option("--skills", cfg->skills, "skills to check (default: pull pivot push pick)")->check(CLI::IsMember({"push", "pivot", "pull", "pick", "place"}));
+  sub->add_option("--skills", cfg->skills, "skills to check (default: pull pivot push pick)")->check(CLI::IsMember(skills::skill_names()));
   sub->add_option("--states", cfg->states, "random states compared, [2, 1e7] (default: 2000)")->check(CLI::Range(2, 10000000));
   sub->add_option("--mc-steps", cfg->mc_steps,
                   "steps of the Monte-Carlo returns, [1, 1e7]; the truncated tail is at most gamma^T max|r| / (1 - gamma) (default: 800)")
