@@ -39,8 +39,10 @@ void check_optimizer_options(const nlohmann::json& options);
 
 /// Builds the service: every model whose V is in reward units (store/value_units.hpp) goes into the
 /// library, its V rounded to `value_round` (relative accuracy, [0, 1), 0 = as stored; the policies in
-/// `models` keep the stored tensors), and into `models` when a policy can be rebuilt from it; every directory with domain.pddl, problem.pddl and geometry.json becomes a domain. Failures
-/// are listed in `skipped`, never thrown.
+/// `models` keep the stored tensors), and into `models` when a policy can be rebuilt from it; every
+/// directory with domain.pddl, problem.pddl and geometry.json becomes a domain. Failures of models and
+/// domains are listed in `skipped`, never thrown; bad `optimizer_options` (the caller's configuration)
+/// throw std::invalid_argument (check_optimizer_options).
 std::shared_ptr<const PlanService> make_plan_service(const std::vector<store::Model>& models,
                                                      const std::vector<std::filesystem::path>& domain_dirs, double value_round = 0.0,
                                                      const nlohmann::json& optimizer_options = nlohmann::json::object());

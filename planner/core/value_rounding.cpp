@@ -28,15 +28,15 @@ ValueRounding round_value(store::Model& model, double rel_tol, int probes, std::
   v.tt.round(rel_tol);
   r.ranks_after = v.tt.ranks();
   r.probes = probes;
-  const double range = before.maxCoeff() - before.minCoeff();
+  r.range = before.maxCoeff() - before.minCoeff();
   const double err = (v.tt.eval(v.grid, x) - before).cwiseAbs().maxCoeff();
-  r.max_error_fraction = range > 0.0 ? err / range : err;
+  r.max_error_fraction = r.range > 0.0 ? err / r.range : err;
   return r;
 }
 
 nlohmann::json to_json(const ValueRounding& r) {
   return {{"rel_tol", r.rel_tol}, {"ranks_before", r.ranks_before}, {"ranks_after", r.ranks_after},
-          {"max_error_fraction", r.max_error_fraction}, {"probes", r.probes}};
+          {"max_error_fraction", r.max_error_fraction}, {"range", r.range}, {"probes", r.probes}};
 }
 
 }  // namespace lsp::planner

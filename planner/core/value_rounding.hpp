@@ -21,6 +21,8 @@ struct ValueRounding {
   /// max |V_rounded - V| over `probes` uniformly random states of the box, as a fraction of V's range
   /// there (what the Frobenius bound does not say).
   double max_error_fraction = 0.0;
+  /// max - min of the stored V at the probes (the fraction's denominator).
+  double range = 0.0;
   int probes = 0;
 };
 

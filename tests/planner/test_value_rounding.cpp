@@ -59,9 +59,13 @@ TEST_CASE("Rounding V for planning keeps the SVD bound over the whole grid and l
       double norm = 0.0;
       for (double x : full_before) norm += x * x;
       // The bound is exact in exact arithmetic; 1e-12 of the norm covers the floating-point sums.
-      CHECK(frobenius(full_before, full_after) <= tol * std::sqrt(norm) * (1.0 + 1e-12));
+      const double change = frobenius(full_before, full_after);
+      CHECK(change <= tol * std::sqrt(norm) * (1.0 + 1e-12));
       CHECK(r.probes == 500);
-      CHECK(r.max_error_fraction >= 0.0);
+      // Off the nodes V is a convex (multilinear) combination of node values, so the change at any
+      // probe is at most the largest change at a node, itself at most the Frobenius norm of the change.
+      CHECK(r.max_error_fraction > 0.0);
+      CHECK(r.max_error_fraction * r.range <= change * (1.0 + 1e-12));
     }
   }
 }
