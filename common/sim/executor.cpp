@@ -129,13 +129,15 @@ bool Executor::transfer(const HandPose& target, double opening, bool grasp) {
   const PhysicsSpec& ph = sp.physics;
   const HandPose now = world_.hand();
   target_ = now;
-  if (opening >= 0 && (world_.pads_touch_object() || world_.pads_touch_hook()) && world_.finger_opening() < opening) {
+  // Holding: the pads stay apart on something they touch (closed pads touching a face only push it).
+  // What is held is let go before the move; closed pads are opened only once lifted clear (below),
+  // since opening them on a face drives a pad into it.
+  const bool closed = world_.finger_opening() < kHeldOpening;
+  if (opening >= 0 && !closed && (world_.pads_touch_object() || world_.pads_touch_hook()) && world_.finger_opening() < opening) {
     if (!grip(ph.finger_open_m, 0.3)) return false;
   }
   // Safe height: what the hand carries (the object or the hook between its pads) clears what it does
   // not carry (the object, the hook, the table) by the clearance; never below either end of the move.
-  // Holding: the pads stay apart on something they touch (closed pads touching a face only push it).
-  const bool closed = world_.finger_opening() < kHeldOpening;
   const bool holds_object = opening < 0 && !closed && world_.pads_touch_object();
   const bool holds_hook = opening < 0 && !closed && world_.pads_touch_hook();
   double below = 0.0;  // how far the carried body reaches below the hand

@@ -23,9 +23,16 @@ Eigen::Vector3d half_extents(const SimWorld& w, const skills::Pose6& p) {
   return 0.5 * (skills::rotation_rpy(p(3), p(4), p(5)).cwiseAbs() * w.spec().object_size);
 }
 
-Eigen::Vector3d planar_of(const Observation& o, SegmentGoal::Body b) {
-  if (b == SegmentGoal::Body::tool) return o.tool;
-  return {o.object(0), o.object(1), o.object(5)};
+// The planar pose of the segment's body: the hook's, or the object's heading on the face it lies on.
+Eigen::Vector3d planar_of(const Observation& o, const SegmentGoal& g) {
+  if (g.body == SegmentGoal::Body::tool) return o.tool;
+  return {o.object(0), o.object(1), skills::heading_on_rest(o.object, g.rest(0), g.rest(1))};
+}
+
+// Width of the object box across world direction phi (horizontal), m.
+double width_across(const SimWorld& w, const skills::Pose6& p, double phi) {
+  const Eigen::Vector3d d = skills::rotation_rpy(p(3), p(4), p(5)).transpose() * Eigen::Vector3d(std::cos(phi), std::sin(phi), 0.0);
+  return d.cwiseAbs().dot(w.spec().object_size);
 }
 
 // A hand yaw whose closing axis (hand y = (-sin yaw, cos yaw)) is parallel to direction phi, nearest
@@ -49,7 +56,7 @@ HandPose top_grasp(const SimWorld& w, const skills::Pose6& obj, double closing_d
 class PusherFaceExecution final : public SkillExecution {
  public:
   Eigen::VectorXd state(const SimWorld& w, const Observation& o, const SegmentGoal& g) const override {
-    const Eigen::Vector3d B = planar_of(o, g.body);
+    const Eigen::Vector3d B = planar_of(o, g);
     Eigen::VectorXd s(6);
     s.head<3>() = skills::se2_in_frame(B, g.planar);
     const Contact c = contact_of(w, o, B);
@@ -59,7 +66,7 @@ class PusherFaceExecution final : public SkillExecution {
 
   Command command(const SimWorld& w, const Observation& o, const SegmentGoal& g, const Eigen::VectorXd& s, const Eigen::VectorXd& u,
                   double dt, const HandPose& target) const override {
-    const Eigen::Vector3d B = planar_of(o, g.body);
+    const Eigen::Vector3d B = planar_of(o, g);
     const int f = std::clamp(static_cast<int>(std::lround(u(2))), 0, 3);
     const double phi = B(2) + f * kHalfPi;
     const Eigen::Vector2d n(std::cos(phi), std::sin(phi)), t(-std::sin(phi), std::cos(phi));
@@ -120,12 +127,12 @@ class PusherFaceExecution final : public SkillExecution {
 class BodyTwistExecution final : public SkillExecution {
  public:
   Eigen::VectorXd state(const SimWorld&, const Observation& o, const SegmentGoal& g) const override {
-    return skills::se2_in_frame(planar_of(o, g.body), g.planar);
+    return skills::se2_in_frame(planar_of(o, g), g.planar);
   }
 
   Command command(const SimWorld& w, const Observation& o, const SegmentGoal& g, const Eigen::VectorXd&, const Eigen::VectorXd& u,
                   double dt, const HandPose& target) const override {
-    const Eigen::Vector3d B = planar_of(o, g.body);
+    const Eigen::Vector3d B = planar_of(o, g);
     const double c = std::cos(g.planar(2)), s = std::sin(g.planar(2));
     const Eigen::Vector2d v(c * u(0) - s * u(1), s * u(0) + c * u(1));
     const double omega = u(2);
@@ -140,7 +147,7 @@ class BodyTwistExecution final : public SkillExecution {
     cmd.target.yaw += omega * dt;
     cmd.velocity << vh(0), vh(1), 0.0, omega, 0.0;
     if (g.body == SegmentGoal::Body::object) {
-      const HandPose grasp = top_grasp(w, o.object, o.object(5) + kHalfPi, o.hand);
+      const HandPose grasp = top_grasp(w, o.object, B(2) + kHalfPi, o.hand);
       cmd.target.position(2) = grasp.position(2);
     }
     return cmd;
@@ -148,9 +155,9 @@ class BodyTwistExecution final : public SkillExecution {
   bool needs_contact() const override { return true; }
   HandPose contact(const SimWorld& w, const Observation& o, const SegmentGoal& g) const override {
     if (g.body != SegmentGoal::Body::object) return o.hand;  // the hook is already held
-    // Grip across the object's narrower horizontal extent.
-    const Eigen::Vector3d ext = half_extents(w, o.object);
-    return top_grasp(w, o.object, o.object(5) + (ext(0) <= ext(1) ? 0.0 : kHalfPi), o.hand);
+    // Grip across the object's narrower horizontal extent (its heading is along one face normal).
+    const double h = planar_of(o, g)(2);
+    return top_grasp(w, o.object, width_across(w, o.object, h) <= width_across(w, o.object, h + kHalfPi) ? h : h + kHalfPi, o.hand);
   }
   double gripper_opening(const SimWorld& w) const override { return w.spec().physics.finger_open_m; }
 };

@@ -70,8 +70,12 @@ HandPose hand_pose_from(const Eigen::Vector3d& position, const Eigen::Matrix3d& 
     ya = std::atan2(a(1), a(0));
   }
   const Eigen::Vector3d rpy = skills::rpy_of(R);
-  // 3 - trace(H^T R) grows with the rotation angle between H and R.
-  const auto err = [&](double y, double p) { return 3.0 - (skills::rotation_rpy(0.0, p, y).transpose() * R).trace(); };
+  // 3 - trace(H^T R) grows with the rotation angle between H and R; H counts as itself or turned a half
+  // turn about its approach axis (yaw + pi, -pitch: the pads are alike, the choice between the two is
+  // made below), else a candidate a half turn off (the approach one when R's x axis points up, or the
+  // roll-dropped one when R's roll is near pi) could lose to one whose approach axis is reversed.
+  const auto err1 = [&](double y, double p) { return 3.0 - (skills::rotation_rpy(0.0, p, y).transpose() * R).trace(); };
+  const auto err = [&](double y, double p) { return std::min(err1(y, p), err1(y + kPi, -p)); };
   if (err(rpy(2), rpy(1)) < err(ya, pa) - 1e-12) {
     h.yaw = rpy(2);
     h.pitch = rpy(1);

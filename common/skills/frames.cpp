@@ -87,6 +87,11 @@ double rotation_about_x(const Pose6& from, const Pose6& to) {
   return std::atan2(R(2, 1), R(1, 1));
 }
 
+double heading_on_rest(const Pose6& pose, double roll, double pitch) {
+  const Eigen::Matrix3d M = rotation_rpy(pose(3), pose(4), pose(5)) * rotation_rpy(roll, pitch, 0.0).transpose();
+  return std::atan2(M(1, 0) - M(0, 1), M(0, 0) + M(1, 1));
+}
+
 Pose6 se3_from_frame(const Pose6& rel, const Pose6& frame) {
   const Eigen::Matrix3d Rf = rotation_rpy(frame(3), frame(4), frame(5));
   const Eigen::Matrix3d Rr = rotation_rpy(rel(3), rel(4), rel(5));

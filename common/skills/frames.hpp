@@ -47,6 +47,12 @@ Pose6 pose_in_frame(const Pose6& pose, const Pose6& frame);
 /// Rotation angle about world x that turns the orientation of `from` into that of `to`, rad (the
 /// angle a box pivoting against a wall parallel to x has turned).
 double rotation_about_x(const Pose6& from, const Pose6& to);
+/// Heading of a body lying on the face that (roll, pitch) puts down: theta with `pose`'s orientation
+/// = Rz(theta) Ry(pitch) Rx(roll) (the planner's planar yaw of a resting box), the rotation about
+/// world z of its orientation relative to that rest, any tilt dropped. Unlike pose(5) it is
+/// well-conditioned on a side face (|pitch| = pi/2), where roll-pitch-yaw splits one turn about the
+/// vertical between roll and yaw arbitrarily.
+double heading_on_rest(const Pose6& pose, double roll, double pitch);
 
 /// Where the pusher starts on the slider for Gamma_push (the pose maps do not fix it).
 struct PushContact {

@@ -14,6 +14,9 @@ struct SegmentGoal {
   /// Planar regulation (push, pull): the body whose planar pose (x, y, yaw) is regulated to `planar`.
   Body body = Body::object;
   Eigen::Vector3d planar = Eigen::Vector3d::Zero();
+  /// The roll and pitch of the object's planned orientation: the face it lies on, against which its
+  /// planar yaw is measured (skills::heading_on_rest), so a box on a side face has a heading too.
+  Eigen::Vector2d rest = Eigen::Vector2d::Zero();
   /// Pose regulation (pick, place): the hand's goal pose.
   Pose6 hand = Pose6::Zero();
   /// Pose regulation carrying something (`held` object or tool; hand: nothing): the held body, not

@@ -39,9 +39,16 @@ double off_plan(const DomainGeometry& g, const Eigen::VectorXd& obs, const Eigen
   return std::sqrt(d2);
 }
 
+// The final error over the target's scored coordinates. When the object's whole orientation is scored
+// it counts as the rotation angle between the observed and the target orientation (tilt included):
+// roll-pitch-yaw differences are no distance near a side face, where one turn about the vertical
+// shows as any split between roll and yaw. `x` is written on the target's face (observed_configuration).
 double final_error_of(const Eigen::VectorXd& x, const Target& t) {
-  double e2 = 0.0;
+  const auto scored = [&](int c) { return std::find(t.scored.begin(), t.scored.end(), c) != t.scored.end(); };
+  const bool whole = scored(kOroll) && scored(kOpitch) && scored(kOyaw);
+  double e2 = whole ? std::pow(rotation_between(object_of(x), object_of(t.value)), 2) : 0.0;
   for (int c : t.scored) {
+    if (whole && c >= kOroll && c <= kOyaw) continue;
     const double d = is_angle(c) ? angle_diff(x(c), t.value(c)) : x(c) - t.value(c);
     e2 += d * d;
   }
@@ -118,9 +125,15 @@ class StepRunner final : public StepRobot {
 
 }  // namespace
 
-Eigen::VectorXd observed_configuration(const DomainGeometry& g, const sim::SimWorld& w) {
+Eigen::VectorXd observed_configuration(const DomainGeometry& g, const sim::SimWorld& w, const Eigen::VectorXd* reference, double tilt) {
   Eigen::VectorXd x = Eigen::VectorXd::Zero(g.dims());
   x.segment<6>(kOx) = w.object_pose();
+  if (reference) {
+    const Pose6 o = object_of(x), ref = object_of(*reference);
+    Pose6 rest = o;
+    rest.tail<3>() << ref(3), ref(4), skills::heading_on_rest(o, ref(3), ref(4));
+    if (rotation_between(o, rest) <= tilt) x.segment<6>(kOx) = rest;
+  }
   const HandPose h = w.hand();
   x.segment<3>(kEx) = h.position;
   x.segment<3>(kEroll) = skills::rpy_of(skills::rotation_rpy(0.0, h.pitch, h.yaw));
@@ -163,7 +176,7 @@ ExecutionResult execute_plan(const PlanningDomain& domain, const SkillLibrary& l
     ExecutedStep st = runner.run(g.op(current.actions[k]), before, after);
     const int op = domain.task.find_operator(current.skeleton[k]);
     if (op >= 0 && pddl::applicable(symbolic, domain.task.operators[op])) symbolic = pddl::succ(symbolic, domain.task.operators[op]);
-    const Eigen::VectorXd seen = observed_configuration(g, world);
+    const Eigen::VectorXd seen = observed_configuration(g, world, &after, replan_error);
     st.off_plan = off_plan(g, seen, after);
     st.plan = plan_index;
     out.steps.push_back(st);
@@ -191,7 +204,7 @@ ExecutionResult execute_plan(const PlanningDomain& domain, const SkillLibrary& l
     }
     out.replans.push_back(std::move(rr));
   }
-  out.final_configuration = observed_configuration(g, world);
+  out.final_configuration = observed_configuration(g, world, &query.target.value, replan_error);
   out.final_error = final_error_of(out.final_configuration, query.target);
   out.failure = ex.failure();
   out.success = out.failure.empty() && out.final_error < g.success_error;

@@ -76,7 +76,12 @@ ExecutionResult execute_plan(const PlanningDomain& domain, const SkillLibrary& l
                              const std::map<std::string, policy::SkillModel>& models, const PlanQuery& query, const Solution& solution,
                              const ExecuteConfig& config);
 
-/// The configuration vector (planner layout) of what the simulated world shows.
-Eigen::VectorXd observed_configuration(const DomainGeometry& geometry, const sim::SimWorld& world);
+/// The configuration vector (planner layout) of what the simulated world shows. With a `reference`
+/// (a planned configuration) the object's orientation is written on the face the reference has it lie
+/// on — the reference's roll and pitch, yaw its heading there (skills::heading_on_rest) — when it is
+/// within `tilt` rad of that: near a side face roll-pitch-yaw split one turn about the vertical between
+/// roll and yaw arbitrarily, which the planner's operators (they keep roll and pitch) cannot undo.
+Eigen::VectorXd observed_configuration(const DomainGeometry& geometry, const sim::SimWorld& world, const Eigen::VectorXd* reference = nullptr,
+                                       double tilt = 0.0);
 
 }  // namespace lsp::planner

@@ -7,6 +7,7 @@
 #include <mujoco/mujoco.h>
 
 #include "common/base/angles.hpp"
+#include "common/sim/executor.hpp"
 #include "common/sim/skill_execution.hpp"
 #include "common/sim/world.hpp"
 #include "common/skills/registry.hpp"
@@ -191,4 +192,48 @@ TEST_CASE("each skill executes through the mapping its record names; an unknown 
   REQUIRE_THROWS_WITH(sim::skill_execution("test_glide"),
                       Catch::Contains("test_glide") && Catch::Contains("'glide'") && Catch::Contains("body_twist"));
   REQUIRE_THROWS_WITH(sim::skill_execution("no_such_skill"), Catch::Contains("unknown skill 'no_such_skill'"));
+}
+
+TEST_CASE("the hand takes a side grasp with its approach axis, whichever way up the pose is written", "[sim]") {
+  // A side grasp (approach horizontal, pitch -pi/2) written with roll pi: the pose's x axis points up.
+  // The hand (no roll joint) must keep the approach axis and turn only a half turn about it at most
+  // (the pads are alike), never reverse the approach.
+  sim::HandPose near;
+  near.yaw = -3.14024, near.pitch = -1.57161;
+  for (double roll : {-3.13374, 0.0, 3.1}) {
+    const Eigen::Matrix3d R = skills::rotation_rpy(roll, -1.56999, 0.00135508);
+    const sim::HandPose h = sim::hand_pose_from(Eigen::Vector3d::Zero(), R, near);
+    const Eigen::Matrix3d H = skills::rotation_rpy(0.0, h.pitch, h.yaw);
+    // R's approach axis is horizontal and H has no roll, so H can hold it exactly (round-off only).
+    CHECK((H.col(2) - R.col(2)).norm() <= 1e-9);
+  }
+}
+
+TEST_CASE("a closed pusher at a face leaves the box on the table when it moves away", "[sim]") {
+  // The box against the wall, the closed pads pressed on its outer face (the end of a push to the
+  // wall), then a transfer that opens the fingers (what a pivot's grasp asks for): opening them on the
+  // face would drive a pad into it and lift the box by friction against the wall.
+  sim::SceneSpec s = box_scene();
+  s.has_wall = true;
+  s.wall_y = 0.35;
+  sim::SimWorld w(s);
+  skills::Pose6 o;
+  o << 0.5, s.wall_y - 0.5 * s.object_size(1), 0.5 * s.object_size(2), 0.0, 0.0, 0.0;
+  w.set_object_pose(o);
+  sim::HandPose hand;
+  hand.position << 0.5, o(1) - 0.5 * s.object_size(1) - s.pusher_radius + 0.001, o(2);  // 1 mm into the face
+  hand.yaw = 0.0;
+  w.set_hand(hand, 0.0);
+  sim::Executor ex(w, sim::Perturbation{});
+  REQUIRE(ex.grip(0.0, 0.3));
+  REQUIRE(w.pads_touch_object());
+  sim::HandPose away = hand;
+  away.position(1) -= 0.1;
+  REQUIRE(ex.transfer(away, s.physics.finger_open_m, false));
+  // Resting all along (the trajectory samples, every 0.05 s): its centre at half its height, up to the
+  // contact softness (solimp width 1 mm).
+  REQUIRE_FALSE(ex.samples().empty());
+  double highest = 0.0;
+  for (const sim::Sample& q : ex.samples()) highest = std::max(highest, q.object(2));
+  CHECK(highest <= o(2) + 1e-3);
 }

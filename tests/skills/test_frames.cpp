@@ -161,3 +161,22 @@ TEST_CASE("push dynamics are equivariant: the world motion does not depend on th
     }
   }
 }
+
+TEST_CASE("heading_on_rest is a box's planar yaw on the face it lies on, also on a side face", "[skills][frames]") {
+  using namespace lsp::skills;
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> angle(-kPi, kPi), small(-1e-3, 1e-3);
+  for (const auto& rest : std::vector<std::pair<double, double>>{{0.0, 0.0}, {0.0, -kPi / 2}, {kPi / 2, 0.0}, {0.0, kPi / 2}}) {
+    for (int i = 0; i < 50; ++i) {
+      const double theta = angle(rng);
+      // A tilt of at most 1e-3 rad about a random axis, as a resting box shows in the simulator.
+      const Eigen::Matrix3d tilt = rotation_rpy(small(rng), small(rng), 0.0);
+      const Eigen::Matrix3d R = rotation_rpy(0.0, 0.0, theta) * tilt * rotation_rpy(rest.first, rest.second, 0.0);
+      Pose6 p;
+      p << 0.5, 0.0, 0.05, 0.0, 0.0, 0.0;
+      p.tail<3>() = rpy_of(R);
+      // The tilt moves the heading by at most its own size (second order in the tilt angle, 1e-6).
+      CHECK(std::abs(wrap_angle(heading_on_rest(p, rest.first, rest.second) - theta)) <= 1e-5);
+    }
+  }
+}

@@ -84,6 +84,7 @@ class Planar final : public OperatorModel {
     skills::SegmentGoal goal;
     goal.body = skills::SegmentGoal::Body::object;
     goal.planar << after(kOx), after(kOy), after(kOyaw);
+    goal.rest << after(kOroll), after(kOpitch);
     robot.segment(goal, Approach::skill_contact);
   }
 
