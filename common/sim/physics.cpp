@@ -40,6 +40,7 @@ const Entry kEntries[] = {
     {"backoff", "m", 0.0, 0.2, &PhysicsSpec::backoff_m},
     {"transfer_speed", "m/s", 1e-3, 5.0, &PhysicsSpec::transfer_speed},
     {"replan_error", "m/rad", 1e-4, 10.0, &PhysicsSpec::replan_error},
+    {"reach_margin", "m", 0.0, 1.0, &PhysicsSpec::reach_margin_m},
 };
 
 std::string allowed_keys() {

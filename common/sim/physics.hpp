@@ -52,6 +52,10 @@ struct PhysicsSpec {
   /// After a plan step, replan when the observed configuration is further than this from the planned
   /// subgoal (mixed m / rad norm over the coordinates the step moves).
   double replan_error = 0.03;
+  /// How far the hand reaches beyond the planner's reach bound (the scene's reach), m: a plan may put
+  /// what the hand must reach next right at the bound, and a step ends anywhere within its skill's
+  /// success region of its subgoal.
+  double reach_margin_m = 0.0;
 
   /// The entries as {"key": {"value", "unit", "source"}} (what geometry.json holds).
   nlohmann::json to_json() const;

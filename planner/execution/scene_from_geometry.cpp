@@ -21,8 +21,8 @@ sim::SceneSpec scene_spec(const DomainGeometry& g) {
     s.hand_lo(i) = g.workspace_lo(kEx + i);
     s.hand_hi(i) = g.workspace_hi(kEx + i);
   }
-  s.base_x = sc.base_x, s.base_y = sc.base_y, s.reach = sc.reach;
   s.physics = sim::parse_physics(g.physics, "models/domains/" + g.domain + "/geometry.json");
+  s.base_x = sc.base_x, s.base_y = sc.base_y, s.reach = sc.reach + s.physics.reach_margin_m;
   return s;
 }
 
