@@ -49,9 +49,10 @@ TrainingEntry evaluated(TrainingEntry e) {
   e.backups = 1000, e.evaluation_tolerance = 1e-2, e.final_backups = 1000, e.final_steps = 64;
   return e;
 }
-// One backup per iteration (more diverged for push and pick), the kept policy evaluated at the end.
+// One backup per iteration (more diverged for push and pick), the kept policy evaluated at the end
+// with 32-step backups (as accurate as 64 against Monte-Carlo returns, a third of the time).
 TrainingEntry finally_evaluated(TrainingEntry e) {
-  e.evaluation_tolerance = 1e-2, e.final_backups = 1000, e.final_steps = 64;
+  e.evaluation_tolerance = 1e-2, e.final_backups = 1000, e.final_steps = 32;
   return e;
 }
 

@@ -1,4 +1,4 @@
-lsp_add_test(test_ttpi SOURCES test_ttpi.cpp test_skill_training.cpp LIBS lsp_ttpi)
+lsp_add_test(test_ttpi SOURCES test_ttpi.cpp test_policy_evaluation.cpp test_skill_training.cpp LIBS lsp_ttpi)
 lsp_add_test(test_values SOURCES test_values.cpp ${PROJECT_SOURCE_DIR}/trainer/bench/lattice_dp.cpp LIBS lsp_ttpi)
 
 lsp_add_test(test_lsp_train SOURCES test_lsp_train.cpp LIBS lsp_ttpi)

@@ -55,6 +55,11 @@ TEST_CASE("lsp-train exits 2 with a one-line message on bad input", "[lsp-train]
       {"eval shove" + store, "unknown skill 'shove'"},
       {"eval push --format xml" + store, "--format = 'xml'"},
       {"train push --eps abc" + store, "--eps"},
+      {"train push --final-steps 0" + store, "--final-steps: 0 is outside [1, 10000]"},
+      {"evaluate push --backups 0" + store, "--backups: 0 is outside [1, 100000]"},
+      {"evaluate push --steps 0" + store, "--steps: 0 is outside [1, 10000]"},
+      {"evaluate push --tolerance 1" + store, "--tolerance: 1 is outside (0, 1)"},
+      {"evaluate shove" + store, "unknown skill 'shove'"},
   };
   for (const auto& c : cases) {
     INFO(c.args);
@@ -94,4 +99,13 @@ TEST_CASE("lsp-train trains, evaluates, lists and shows a tiny pivot model", "[l
   }
   CHECK(run("info pivot" + store, dir.path()).code == 0);
   CHECK(run("list" + store, dir.path()).code == 0);
+  // A new evaluation of the stored policy rewrites the model, saying so in its metadata.
+  REQUIRE(run("evaluate pivot --steps 8 --tolerance 1e-3" + store, dir.path()).code == 0);
+  const auto info = dir.path() / "info.json";
+  REQUIRE(std::system((std::string(LSP_TRAIN_BINARY) + " info pivot" + store + " >" + info.string() + " 2>/dev/null").c_str()) == 0);
+  std::ifstream g(info);
+  const std::string meta((std::istreambuf_iterator<char>(g)), std::istreambuf_iterator<char>());
+  INFO(meta);
+  CHECK(meta.find("\"by\": \"lsp-train evaluate\"") != std::string::npos);
+  CHECK(meta.find("\"steps\": 8") != std::string::npos);
 }

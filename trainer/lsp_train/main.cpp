@@ -1,5 +1,6 @@
 // lsp-train: trains skills with TTPI into the model store (train), evaluates a stored skill (eval),
-// prints a stored model's metadata (info) and lists the store (list). Exit codes: 0 success, 2 bad
+// evaluates a stored policy's value again (evaluate), prints a stored model's metadata (info) and
+// lists the store (list). Exit codes: 0 success, 2 bad
 // input (one-line message naming the flag and the allowed range), 1 any other failure.
 
 #include <omp.h>
@@ -161,6 +162,24 @@ int run_eval(const std::string& skill, const fs::path& store, std::optional<int>
   return 0;
 }
 
+int run_evaluate(const std::string& skill, const fs::path& store, const trainer::ReevaluateRequest& req, int threads) {
+  check_skill(skill, false);
+  set_threads(threads);
+  try {
+    trainer::validate(req);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(e.what());
+  }
+  check_store_dir(store);
+  check_writable_store(store);
+  const trainer::ReevaluateOutcome o = trainer::reevaluate_skill(store, skill, req);
+  std::printf("%s: V^pi by %d backups x %d steps (error bound %.2g, Bellman residual %.2g of V's range, %.1f s); success %.3f, value "
+              "prediction %.3f: saved %s\n",
+              skill.c_str(), o.stats.backups, o.steps, o.stats.error_bound, o.stats.bellman_residual, o.stats.seconds, o.eval.success_rate,
+              o.eval.value_prediction, o.file.string().c_str());
+  return 0;
+}
+
 int run_info(const std::string& skill, const fs::path& store) {
   check_skill(skill, false);
   check_store_dir(store);
@@ -212,7 +231,7 @@ int main(int argc, char** argv) {
   int threads = 0;
   std::optional<int> iterations, rmax, nodes, backups, top_k, starts, pairs;
   std::optional<int> horizon;
-  std::optional<int> evaluation_steps;
+  std::optional<int> evaluation_steps, final_backups, final_steps;
   std::optional<double> eps, fraction, evaluation_tolerance;
   std::optional<std::uint64_t> seed;
 
@@ -234,6 +253,9 @@ int main(int argc, char** argv) {
   train->add_option("--evaluation-tolerance", evaluation_tolerance,
                     "Stop a policy evaluation once the bound on |V - V^pi| is at most this fraction of V's range (0 = always the most "
                     "backups), overrides the profile; [0, 1)");
+  train->add_option("--final-backups", final_backups,
+                    "Most backups of the final evaluation of the kept policy (0 = none), overrides the profile; [0, 100000]");
+  train->add_option("--final-steps", final_steps, "Policy steps of one final-evaluation backup, overrides the profile; [1, 10000]");
   train->add_option("--top-k", top_k, "Beam width of the policy's top-k search over actions, overrides the profile; [1, 1000000]");
 
   auto* eval = app.add_subcommand("eval", "Evaluate a stored skill: success rate over random starts (rollouts of its TT policy) and value "
@@ -248,6 +270,20 @@ int main(int argc, char** argv) {
                    "Draw starts and pairs from the centred fraction of every continuous state axis; (0, 1] (default: the stored one, 1 = the whole domain)");
   eval->add_option("--format", format, "Output: text or json")->capture_default_str();
   eval->add_option("--threads", threads, "OpenMP threads; 0 = all cores; [0, 1024]")->capture_default_str();
+
+  trainer::ReevaluateRequest reeval;
+  std::optional<int> reeval_steps;
+  std::optional<double> reeval_tolerance;
+  auto* evaluate = app.add_subcommand("evaluate", "Evaluate a stored skill's policy again into its value V (V^pi, paper Eq. 14) with "
+                                                  "k-step Bellman backups from the stored V; rewrites STORE/SKILL.h5 atomically with "
+                                                  "the new V and metrics (the policy is unchanged).");
+  evaluate->add_option("skill", skill, "Skill: push, pivot, pull, pick, place")->required();
+  evaluate->add_option("--store", store, "Model store directory (must be writable)")->capture_default_str();
+  evaluate->add_option("--backups", reeval.backups, "Most backups; [1, 100000]")->capture_default_str();
+  evaluate->add_option("--steps", reeval_steps, "Policy steps of one backup; [1, 10000] (default: the model's final evaluation steps)");
+  evaluate->add_option("--tolerance", reeval_tolerance,
+                       "Stop once the bound on |V - V^pi| is at most this fraction of V's range; (0, 1) (default: the model's, else 0.01)");
+  evaluate->add_option("--threads", threads, "OpenMP threads; 0 = all cores; [0, 1024]")->capture_default_str();
 
   auto* info = app.add_subcommand("info", "Print a stored model's metadata: spaces, ranks, training config, metrics.");
   info->add_option("skill", skill, "Skill: push, pivot, pull, pick, place")->required();
@@ -278,10 +314,17 @@ int main(int argc, char** argv) {
       req.backups = backups;
       req.evaluation_steps = evaluation_steps;
       req.evaluation_tolerance = evaluation_tolerance;
+      req.final_backups = final_backups;
+      req.final_steps = final_steps;
       req.top_k = top_k;
       return run_train(train_names, store, req, threads);
     }
     if (*eval) return run_eval(skill, store, starts, pairs, seed, horizon, fraction, format, threads);
+    if (*evaluate) {
+      reeval.steps = reeval_steps;
+      reeval.tolerance = reeval_tolerance;
+      return run_evaluate(skill, store, reeval, threads);
+    }
     if (*info) return run_info(skill, store);
     if (*list) return run_list(store);
     if (*names) {

@@ -9,6 +9,7 @@
 #include <spdlog/spdlog.h>
 
 #include "common/base/text.hpp"
+#include "common/policy/skill_model.hpp"
 #include "common/store/value_units.hpp"
 
 #ifndef LSP_VERSION
@@ -35,6 +36,29 @@ nlohmann::json spaces(const tt::Grid& g) {
 }
 
 nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+
+// The cross options to_json(tt::CrossOptions) wrote; missing fields keep the defaults.
+tt::CrossOptions cross_options_from(const nlohmann::json& j) {
+  tt::CrossOptions o;
+  if (!j.is_object()) return o;
+  o.rmax = j.value("rmax", o.rmax);
+  o.eps = j.value("eps", o.eps);
+  o.pivot_tol = j.value("pivot_tol", o.pivot_tol);
+  o.max_sweeps = j.value("max_sweeps", o.max_sweeps);
+  o.converged_sweeps = j.value("converged_sweeps", o.converged_sweeps);
+  o.test_points = j.value("test_points", o.test_points);
+  o.kick_rank = j.value("kick_rank", o.kick_rank);
+  o.initial_rank = j.value("initial_rank", o.initial_rank);
+  return o;
+}
+
+nlohmann::json final_evaluation_json(const IterationStats& f, int steps) {
+  return {{"backups", f.backups},
+          {"steps", steps},
+          {"value_error_bound", finite_or_null(f.value_error_bound)},
+          {"bellman_residual", finite_or_null(f.bellman_residual)},
+          {"seconds", f.seconds}};
+}
 
 nlohmann::json without_name(nlohmann::json p) {
   p.erase("skill");
@@ -67,6 +91,14 @@ TrainingProfile resolve_profile(const std::string& skill, const TrainRequest& r)
   if (r.evaluation_tolerance) {
     p.ttpi.evaluation_tolerance = *r.evaluation_tolerance;
     check_field(ttpi_fields(), "evaluation_tolerance", p.ttpi, "--evaluation-tolerance");
+  }
+  if (r.final_backups) {
+    p.ttpi.final_evaluation_backups = *r.final_backups;
+    check_field(ttpi_fields(), "final_evaluation_backups", p.ttpi, "--final-backups");
+  }
+  if (r.final_steps) {
+    check_range("--final-steps", *r.final_steps, 1, 10000);
+    p.ttpi.final_evaluation_steps = *r.final_steps;
   }
   if (r.top_k) {
     check_range("--top-k", *r.top_k, 1, 1e6);
@@ -134,10 +166,9 @@ store::Model make_store_model(const skills::Skill& skill, const TrainingProfile&
                 {"evaluation", to_json(profile.eval)},
                 {"ranks", {{"value", result.value.ranks()}, {"advantage", result.advantage.ranks()}, {"policy_model", result.policy.model().ranks()}}},
                 {"metrics", metrics},
-                {"final_evaluation", {{"backups", result.final_evaluation.backups},
-                                      {"value_error_bound", finite_or_null(result.final_evaluation.value_error_bound)},
-                                      {"bellman_residual", finite_or_null(result.final_evaluation.bellman_residual)},
-                                      {"seconds", result.final_evaluation.seconds}}},
+                {"final_evaluation", final_evaluation_json(result.final_evaluation, profile.ttpi.final_evaluation_steps > 0
+                                                                                          ? profile.ttpi.final_evaluation_steps
+                                                                                          : profile.ttpi.evaluation_steps)},
                 {"history", history},
                 {"seed", profile.ttpi.seed},
                 {"policy", {{"top_k", result.policy.config().top_k}, {"refine", result.policy.config().refine}}},
@@ -225,6 +256,76 @@ std::vector<TrainOutcome> train_skills(const std::vector<std::string>& names, co
     if (res.stopped) break;
     trained.push_back({std::move(skill), std::move(model), oc});
   }
+  return out;
+}
+
+void validate(const ReevaluateRequest& request) {
+  check_range("--backups", request.backups, 1, 100000);
+  if (request.steps) check_range("--steps", *request.steps, 1, 10000);
+  if (request.tolerance) check_range("--tolerance", *request.tolerance, 0.0, 1.0, true, true);
+}
+
+ReevaluateOutcome reevaluate_skill(const std::filesystem::path& dir, const std::string& skill, const ReevaluateRequest& request) {
+  validate(request);
+  store::Model model = store::load_skill(dir, skill, {"value", "advantage"});
+  const policy::SkillModel m = policy::skill_model_from(model);
+  const nlohmann::json training = model.metadata.value("training", nlohmann::json::object());
+  const TtpiConfig defaults;
+  EvaluationSettings s;
+  s.max_backups = request.backups;
+  const int final_steps = training.value("final_evaluation_steps", 0);
+  s.steps = request.steps.value_or(final_steps > 0 ? final_steps : training.value("evaluation_steps", defaults.evaluation_steps));
+  const double trained_tolerance = training.value("evaluation_tolerance", 0.0);
+  s.tolerance = request.tolerance.value_or(trained_tolerance > 0.0 ? trained_tolerance : 1e-2);
+  s.cross = cross_options_from(training.value("value_cross", nlohmann::json::object()));
+  s.value_round = training.value("value_round", defaults.value_round);
+  s.value_rank = training.value("value_rank", defaults.value_rank);
+  s.seed = model.metadata.value("seed", defaults.seed);
+
+  const tt::Grid& sg = m.skill->state_grid();
+  std::mt19937_64 rng(derive_seed(s.seed, 0, 98));
+  const int points = training.value("residual_points", defaults.residual_points);
+  tt::IndexBatch held(points, sg.dims());
+  for (int j = 0; j < sg.dims(); ++j) {
+    std::uniform_int_distribution<int> node(0, sg.axis(j).size() - 1);
+    for (int p = 0; p < points; ++p) held(p, j) = node(rng);
+  }
+  const policy::Lookahead look{m.skill.get(), &m.policy_value};
+  const bool refine = model.metadata.value("policy", nlohmann::json::object()).value("refine", true);
+  PolicyEvaluation evaluation(*m.skill, held);
+  EvaluationStats es;
+  spdlog::info("{}: evaluating the stored policy ({} steps per backup, at most {} backups, tolerance {:.3g} of V's range)", skill, s.steps,
+               s.max_backups, s.tolerance);
+  tt::TensorTrain v = evaluation.run(m.policy, refine ? &look : nullptr, m.value, s, 0, es);
+  spdlog::info("{}: V rank {} ({} backups, {} evals; error bound {:.2g}, Bellman residual {:.2g} of the range); {:.1f} s", skill, v.max_rank(),
+               es.backups, es.cross.evaluations, es.error_bound, es.bellman_residual, es.seconds);
+
+  ReevaluateOutcome out;
+  out.file = store::model_path(dir, skill);
+  out.steps = s.steps;
+  out.stats = es;
+  EvalConfig ec;
+  if (model.metadata.contains("evaluation")) ec = eval_config_from_json(model.metadata["evaluation"], ec);
+  out.eval = evaluate(*m.skill, m.policy_function(), v, ec);
+  spdlog::info("{}: success rate {:.3f} over {} starts, value prediction {:.3f} over {} pairs ({:.1f} s)", skill, out.eval.success_rate,
+               out.eval.starts, out.eval.value_prediction, out.eval.pairs, out.eval.seconds);
+
+  if (!model.tensors.count("policy_value")) model.tensors["policy_value"] = {sg, m.policy_value};
+  model.tensors["value"] = {sg, v};
+  IterationStats f;
+  f.backups = es.backups, f.value_error_bound = es.error_bound, f.bellman_residual = es.bellman_residual, f.seconds = es.seconds;
+  nlohmann::json fe = final_evaluation_json(f, s.steps);
+  fe["by"] = "lsp-train evaluate";
+  model.metadata["final_evaluation"] = fe;
+  model.metadata["ranks"]["value"] = v.ranks();
+  nlohmann::json& metrics = model.metadata["metrics"];
+  metrics["success_rate"] = out.eval.success_rate;
+  metrics["value_prediction"] = out.eval.value_prediction;
+  metrics["starts"] = out.eval.starts;
+  metrics["pairs"] = out.eval.pairs;
+  metrics["mean_return"] = out.eval.mean_return;
+  store::remove_stale_temp_files(dir);
+  store::save_model(out.file, model);
   return out;
 }
 

@@ -15,6 +15,7 @@
 #include "common/skills/skill.hpp"
 #include "common/store/model_store.hpp"
 #include "trainer/ttpi/metrics.hpp"
+#include "trainer/ttpi/policy_evaluation.hpp"
 #include "trainer/ttpi/profiles.hpp"
 #include "trainer/ttpi/ttpi.hpp"
 
@@ -40,6 +41,10 @@ struct TrainRequest {
   std::optional<int> evaluation_steps;
   /// Error-bound tolerance of the policy evaluation, fraction of V's range; [0, 1).
   std::optional<double> evaluation_tolerance;
+  /// Most backups of the final evaluation of the kept policy (0 = none); [0, 100000].
+  std::optional<int> final_backups;
+  /// Policy steps of one final-evaluation backup; [1, 10000].
+  std::optional<int> final_steps;
   /// Beam width of the policy's top-k search; [1, 1000000].
   std::optional<int> top_k;
 };
@@ -83,5 +88,33 @@ store::Model share_model(const store::Model& from, const skills::Skill& to);
 /// completed model is saved (if any) and no further skill is started.
 std::vector<TrainOutcome> train_skills(const std::vector<std::string>& skills, const std::filesystem::path& dir,
                                        const TrainRequest& request, const std::function<bool()>& stop_requested = {});
+
+/// A new policy evaluation of a stored model: V^pi of its policy as stored (lookahead on the V it was
+/// trained with), from its stored V, with the cross settings it was trained with.
+struct ReevaluateRequest {
+  /// Most backups; [1, 100000].
+  int backups = 1000;
+  /// Policy steps of one backup (unset: the model's final evaluation steps, else its evaluation steps); [1, 10000].
+  std::optional<int> steps;
+  /// Error-bound tolerance, fraction of V's range (unset: the model's); (0, 1).
+  std::optional<double> tolerance;
+};
+
+struct ReevaluateOutcome {
+  std::filesystem::path file;
+  int steps = 0;
+  EvaluationStats stats;
+  /// The stored metrics measured again with the new V (the model's evaluation settings).
+  EvalResult eval;
+};
+
+/// Throws std::invalid_argument naming the flag (--backups, --steps, --tolerance), value and range.
+void validate(const ReevaluateRequest& request);
+
+/// Re-evaluates DIR/SKILL.h5 and rewrites it atomically: tensor "value" replaced, "policy_value" kept
+/// (added when missing: the old "value"), metadata "final_evaluation", ranks and metrics updated.
+/// Throws std::invalid_argument naming the flag (--backups, --steps, --tolerance) for a bad request and
+/// store::StoreError for a missing or invalid model.
+ReevaluateOutcome reevaluate_skill(const std::filesystem::path& dir, const std::string& skill, const ReevaluateRequest& request);
 
 }  // namespace lsp::trainer

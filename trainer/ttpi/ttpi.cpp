@@ -6,15 +6,14 @@
 #include <limits>
 #include <random>
 #include <stdexcept>
-#include <mutex>
 #include <string>
-#include <unordered_map>
 
 #include <spdlog/spdlog.h>
 
 #include "common/base/text.hpp"
 #include "common/tt/optimize.hpp"
 #include "trainer/ttpi/metrics.hpp"
+#include "trainer/ttpi/policy_evaluation.hpp"
 
 namespace lsp::trainer {
 namespace {
@@ -23,17 +22,6 @@ using Clock = std::chrono::steady_clock;
 
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-// splitmix64: decorrelated seeds for the many cross calls from one user seed.
-std::uint64_t mix(std::uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
-std::uint64_t derive_seed(std::uint64_t seed, int iteration, int stream) {
-  return mix(mix(seed) ^ (static_cast<std::uint64_t>(iteration) << 8) ^ static_cast<std::uint64_t>(stream));
-}
-
 void check_cross(const tt::CrossOptions& o, const std::string& name) {
   const std::string at = "TtpiConfig." + name + ".";
   check_range(at + "eps", o.eps, 0.0, std::numeric_limits<double>::infinity(), true, true);
@@ -41,83 +29,9 @@ void check_cross(const tt::CrossOptions& o, const std::string& name) {
   check_range(at + "max_sweeps", o.max_sweeps, 1, std::numeric_limits<int>::max());
 }
 
-// a / b, b a range (>= 0): 0 when both vanish, infinity when only b does.
-double fraction(double a, double b) {
-  if (b > 0.0) return a / b;
-  return a > 0.0 ? std::numeric_limits<double>::infinity() : 0.0;
-}
-
 int max_rank(const std::vector<int>& r) { return r.empty() ? 0 : *std::max_element(r.begin(), r.end()); }
 
 tt::IndexBatch state_columns(const tt::IndexBatch& idx, int ds) { return idx.leftCols(ds); }
-
-// The fixed policy's first step from grid nodes, r(s, pi(s)) and f(s, pi(s)), memoised by flat node
-// index. Why: one policy evaluation runs hundreds of one-step backups, each a cross over mostly the
-// same (warm-started) nodes, and the policy query (top-k beam plus lookahead) costs far more than the
-// V interpolation at the cached next state. Thread-safe: the cross calls its black box concurrently.
-class StepCache {
- public:
-  using Compute = std::function<void(const tt::IndexBatch& idx, Eigen::Ref<Eigen::VectorXd> r, tt::PointBatch& xn)>;
-  StepCache(const std::vector<int>& sizes, Compute compute) : compute_(std::move(compute)) {
-    stride_.assign(sizes.size(), 1);
-    for (int k = static_cast<int>(sizes.size()) - 2; k >= 0; --k) stride_[k] = stride_[k + 1] * static_cast<std::uint64_t>(sizes[k + 1]);
-  }
-  void clear() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    row_.clear();
-    reward_.clear();
-    next_.clear();
-  }
-  /// r and xn (resized to idx's shape: the state dimensions) at the nodes idx.
-  void get(const tt::IndexBatch& idx, Eigen::Ref<Eigen::VectorXd> r, tt::PointBatch& xn) {
-    const Eigen::Index n = idx.rows(), d = idx.cols();
-    std::vector<std::uint64_t> key(n);
-    std::vector<std::int64_t> at(n, -1);
-    std::vector<Eigen::Index> miss;
-    for (Eigen::Index p = 0; p < n; ++p) {
-      std::uint64_t f = 0;
-      for (Eigen::Index k = 0; k < d; ++k) f += stride_[k] * static_cast<std::uint64_t>(idx(p, k));
-      key[p] = f;
-    }
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      for (Eigen::Index p = 0; p < n; ++p) {
-        const auto it = row_.find(key[p]);
-        if (it == row_.end())
-          miss.push_back(p);
-        else
-          at[p] = it->second;
-      }
-    }
-    tt::IndexBatch mi(static_cast<Eigen::Index>(miss.size()), d);
-    for (std::size_t j = 0; j < miss.size(); ++j) mi.row(static_cast<Eigen::Index>(j)) = idx.row(miss[j]);
-    Eigen::VectorXd mr(mi.rows());
-    tt::PointBatch mx;
-    if (mi.rows() > 0) compute_(mi, mr, mx);
-    xn.resize(n, d);
-    std::lock_guard<std::mutex> lock(mutex_);
-    for (std::size_t j = 0; j < miss.size(); ++j) {
-      const auto ins = row_.emplace(key[miss[j]], static_cast<std::int64_t>(reward_.size()));
-      if (ins.second) {
-        reward_.push_back(mr(static_cast<Eigen::Index>(j)));
-        next_.emplace_back(mx.row(static_cast<Eigen::Index>(j)));
-      }
-    }
-    for (Eigen::Index p = 0; p < n; ++p) {
-      const std::int64_t q = at[p] >= 0 ? at[p] : row_.at(key[p]);
-      r(p) = reward_[static_cast<std::size_t>(q)];
-      xn.row(p) = next_[static_cast<std::size_t>(q)];
-    }
-  }
-
- private:
-  Compute compute_;
-  std::vector<std::uint64_t> stride_;
-  std::mutex mutex_;
-  std::unordered_map<std::uint64_t, std::int64_t> row_;
-  std::vector<double> reward_;
-  std::vector<Eigen::RowVectorXd> next_;
-};
 
 }  // namespace
 
@@ -188,33 +102,7 @@ TtpiResult train_ttpi(const skills::Skill& skill, const TtpiConfig& c, const Ite
     std::uniform_int_distribution<int> node(0, sg.axis(j).size() - 1);
     for (int p = 0; p < c.residual_points; ++p) held(p, j) = node(rng);
   }
-  // out = sum_{t<steps} gamma^t r(x_t, pi(x_t)) + gamma^steps v(x_steps) from the grid states idx, pi
-  // the policy being evaluated (refined with *step_look when configured). The first action is taken at
-  // the node (no interpolation, memoised), the later ones at the off-grid states the dynamics reach.
-  const policy::Lookahead* step_look = nullptr;  // the lookahead of the policy being evaluated
-  StepCache first_step(sg.sizes(), [&](const tt::IndexBatch& idx, Eigen::Ref<Eigen::VectorXd> r, tt::PointBatch& xn) {
-    tt::PointBatch u;
-    c.policy.refine ? res.policy.act(idx, *step_look, u) : res.policy.act(idx, u);
-    const tt::PointBatch x = sg.values(idx);
-    skill.reward(x, u, r);
-    skill.step(x, u, xn);
-  });
-  auto backup = [&](const tt::IndexBatch& idx, const tt::TensorTrain& v, int steps, Eigen::Ref<Eigen::VectorXd> out) {
-    tt::PointBatch x, u, xn;
-    Eigen::VectorXd r(idx.rows());
-    first_step.get(idx, r, x);
-    out = r;
-    double discount = gamma;
-    for (int t = 1; t < steps; ++t) {
-      c.policy.refine ? res.policy.act(x, *step_look, u) : res.policy.act(x, u);
-      skill.reward(x, u, r);
-      skill.step(x, u, xn);
-      out += discount * r;
-      discount *= gamma;
-      x.swap(xn);
-    }
-    out += discount * v.eval(sg, x);
-  };
+  PolicyEvaluation evaluation(skill, held);
 
   // Iteration 0: A = reward TT normalised by its largest magnitude, V = 0 (reference TTPI start).
   {
@@ -258,58 +146,22 @@ TtpiResult train_ttpi(const skills::Skill& skill, const TtpiConfig& c, const Ite
   double best_success = -1.0;
   int since_best = 0;
 
-  tt::CrossPivots value_pivots, advantage_pivots;
-  bool have_value_pivots = false, have_advantage_pivots = false;
-  // Policy evaluation of the policy refined with v_look (fixed during the backups), from v: k-step
-  // backups until the contraction bound is met, the held-out change stagnates at the cross's noise
-  // floor, or max_backups; fills st's value fields. `label` decorrelates the cross seeds.
+  tt::CrossPivots advantage_pivots;
+  bool have_advantage_pivots = false;
+  // Policy evaluation of the policy refined with v_look (fixed during the backups), from v, into st's
+  // value fields. `label` decorrelates the cross seeds.
   auto evaluate = [&](const tt::TensorTrain& v_look, tt::TensorTrain v, int max_backups, int k, int label, IterationStats& st) {
-    const double gk = std::pow(gamma, k);
+    EvaluationSettings s;
+    s.max_backups = max_backups, s.steps = k, s.tolerance = c.evaluation_tolerance;
+    s.cross = c.value_cross, s.value_round = c.value_round, s.value_rank = c.value_rank;
+    s.warm_start = c.warm_start, s.seed = c.seed;
     const policy::Lookahead look = lookahead(v_look);
-    step_look = &look;
-    first_step.clear();
-    Eigen::VectorXd v_held = v.eval(held);
-    std::vector<double> deltas;
-    long value_evals = 0;
-    for (int b = 0; b < max_backups; ++b) {
-      const tt::TensorTrain& v_old = v;
-      auto bellman_box = [&](const tt::IndexBatch& idx, Eigen::Ref<Eigen::VectorXd> out) { backup(idx, v_old, k, out); };
-      tt::CrossOptions o = c.value_cross;
-      o.seed = derive_seed(c.seed, label, 10 + b);
-      o.parallel_black_box = true;
-      tt::CrossResult cr = tt::cross(sg.sizes(), bellman_box, o, (c.warm_start && have_value_pivots) ? &value_pivots : nullptr);
-      if (c.value_round > 0.0 || c.value_rank > 0) cr.tt.round(c.value_round, c.value_rank > 0 ? c.value_rank : std::numeric_limits<int>::max());
-      value_evals += cr.stats.evaluations;
-      st.value = cr.stats;
-      value_pivots = std::move(cr.pivots);
-      have_value_pivots = true;
-      v = std::move(cr.tt);
-      // |V_new - V^pi| <= gamma^k / (1 - gamma^k) |T^k V_old - V_old| (T^k a gamma^k-contraction in the
-      // max norm), V_new ~= T^k V_old up to the cross error; measured on the held-out states.
-      const Eigen::VectorXd v_new = v.eval(held);
-      const double range = v_new.maxCoeff() - v_new.minCoeff();
-      const double delta = (v_new - v_held).cwiseAbs().maxCoeff();
-      deltas.push_back(delta);
-      st.value_error_bound = fraction(gk / (1.0 - gk) * delta, range);
-      st.backups = b + 1;
-      v_held = v_new;
-      spdlog::debug("{} ttpi it {} backup {}: V rank {} ({} evals, err {:.2g}), error bound {:.3g} of the range {:.4g}", skill.name(), label,
-                    b + 1, v.max_rank(), cr.stats.evaluations, cr.stats.error_estimate, st.value_error_bound, range);
-      if (c.evaluation_tolerance > 0.0 && st.value_error_bound <= c.evaluation_tolerance) break;
-      // Without cross errors the change shrinks by gamma^k per backup; when it has not shrunk over
-      // `window` backups (expected: a factor gamma^(k window) <= 0.82) it is the cross's noise,
-      // which further backups do not remove.
-      const int window = std::max(1, static_cast<int>(std::ceil(20.0 / k)));
-      if (c.evaluation_tolerance > 0.0 && b >= window && delta >= deltas[b - window]) {
-        spdlog::debug("{} ttpi it {}: evaluation stagnates at the cross noise floor after {} backups", skill.name(), label, b + 1);
-        break;
-      }
-    }
-    st.value.evaluations = value_evals;
-    st.value.ranks = v.ranks();
-    Eigen::VectorXd one_step(held.rows());
-    backup(held, v, 1, one_step);
-    st.bellman_residual = fraction((v_held - one_step).cwiseAbs().maxCoeff(), v_held.maxCoeff() - v_held.minCoeff());
+    EvaluationStats es;
+    v = evaluation.run(res.policy, c.policy.refine ? &look : nullptr, std::move(v), s, label, es);
+    st.value = es.cross;
+    st.backups = es.backups;
+    st.value_error_bound = es.error_bound;
+    st.bellman_residual = es.bellman_residual;
     return v;
   };
 
