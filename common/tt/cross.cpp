@@ -139,21 +139,10 @@ std::vector<Index> kick_indices(Index n, const std::vector<Index>& taken, const 
 }
 
 void check_options(const CrossOptions& o) {
-  auto bad = [](const std::string& field, const std::string& value, const std::string& range) {
-    throw std::invalid_argument("cross: CrossOptions." + field + " = " + value + ", must be " + range);
-  };
-  if (o.rmax < 1) bad("rmax", std::to_string(o.rmax), ">= 1");
-  if (!(o.eps > 0) || !std::isfinite(o.eps)) bad("eps", std::to_string(o.eps), "finite and > 0");
-  if (!(o.pivot_tol > 0 && o.pivot_tol <= 1)) bad("pivot_tol", std::to_string(o.pivot_tol), "in (0, 1]");
-  if (o.max_sweeps < 1) bad("max_sweeps", std::to_string(o.max_sweeps), ">= 1");
-  if (o.converged_sweeps < 1) bad("converged_sweeps", std::to_string(o.converged_sweeps), ">= 1");
-  if (o.test_points < 1) bad("test_points", std::to_string(o.test_points), ">= 1");
-  if (o.kick_rank < 1) bad("kick_rank", std::to_string(o.kick_rank), ">= 1");
-  if (!(o.kick_growth >= 0 && o.kick_growth <= 4)) bad("kick_growth", std::to_string(o.kick_growth), "in [0, 4]");
-  if (o.initial_rank < 1) bad("initial_rank", std::to_string(o.initial_rank), ">= 1");
+  check_fields(cross_option_fields(), o, "cross: CrossOptions");
   if (o.test_points <= o.initial_rank)
-    bad("test_points", std::to_string(o.test_points), "> initial_rank = " + std::to_string(o.initial_rank) + " (the seeds leave the held-out set)");
-  if (o.min_parallel_batch < 1) bad("min_parallel_batch", std::to_string(o.min_parallel_batch), ">= 1");
+    throw std::invalid_argument("cross: CrossOptions.test_points = " + std::to_string(o.test_points) + ", must be > initial_rank = " +
+                                std::to_string(o.initial_rank) + " (the seeds leave the held-out set)");
 }
 
 class Cross {
@@ -541,6 +530,23 @@ CrossResult Cross::run(const CrossPivots* warm_start) {
 }
 
 }  // namespace
+
+const std::vector<ConfigField<CrossOptions>>& cross_option_fields() {
+  using F = ConfigField<CrossOptions>;
+  using O = CrossOptions;
+  const double big = std::numeric_limits<int>::max(), inf = std::numeric_limits<double>::infinity();
+  static const std::vector<F> f = {F::integer("rmax", &O::rmax, 1, big),
+                                   F::number("eps", &O::eps, 0.0, inf, true, true),
+                                   F::number("pivot_tol", &O::pivot_tol, 0.0, 1.0, true, false),
+                                   F::integer("max_sweeps", &O::max_sweeps, 1, big),
+                                   F::integer("converged_sweeps", &O::converged_sweeps, 1, big),
+                                   F::integer("test_points", &O::test_points, 1, big),
+                                   F::integer("kick_rank", &O::kick_rank, 1, big),
+                                   F::number("kick_growth", &O::kick_growth, 0.0, 4.0),
+                                   F::integer("initial_rank", &O::initial_rank, 1, big),
+                                   F::integer("min_parallel_batch", &O::min_parallel_batch, 1, big)};
+  return f;
+}
 
 CrossResult cross(const std::vector<int>& sizes, const BatchFunction& f, const CrossOptions& options, const CrossPivots* warm_start) {
   check_options(options);

@@ -36,6 +36,7 @@
 //    6 on 2 cores). Two-site search pays a rook step per pivot; a one-site fibre yields a whole core.
 // A "sweep" is one pass over all cores in one direction; directions alternate (left-to-right first).
 
+#include "common/base/config_fields.hpp"
 #include <cstdint>
 #include <functional>
 #include <vector>
@@ -98,6 +99,10 @@ struct CrossOptions {
 
 
 /// Pivot multi-index sets, reusable to warm-start the cross of a similar function on the same grid.
+/// CrossOptions' numeric fields and their ranges (seed, parallel_black_box and on_sweep apart): what
+/// cross() checks, and what a trainer writes to and reads from a model's metadata.
+const std::vector<ConfigField<CrossOptions>>& cross_option_fields();
+
 struct CrossPivots {
   /// left[k], k = 0..d-2: prefixes (rows) over dimensions 0..k (k + 1 columns). May be empty in a warm start.
   std::vector<IndexBatch> left;

@@ -266,7 +266,7 @@ TEST_CASE("cross rejects bad input with a message naming it", "[cross]") {
   const BatchFunction f = on_nodes(5, [](const std::vector<double>&) { return 1.0; });
   CrossOptions o;
   o.eps = 0;
-  REQUIRE_THROWS_WITH(lsp::tt::cross({5, 5}, f, o), Catch::Contains("CrossOptions.eps") && Catch::Contains("> 0"));
+  REQUIRE_THROWS_WITH(lsp::tt::cross({5, 5}, f, o), Catch::Contains("CrossOptions.eps: 0 is outside (0, inf)"));
   o = CrossOptions{};
   o.rmax = 0;
   REQUIRE_THROWS_WITH(lsp::tt::cross({5, 5}, f, o), Catch::Contains("CrossOptions.rmax"));

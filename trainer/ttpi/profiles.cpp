@@ -75,10 +75,13 @@ void set_state_nodes(TrainingProfile& p, int nodes) {
 }
 
 nlohmann::json to_json(const tt::CrossOptions& o) {
-  return {{"rmax", o.rmax},           {"eps", o.eps},
-          {"pivot_tol", o.pivot_tol}, {"max_sweeps", o.max_sweeps},
-          {"converged_sweeps", o.converged_sweeps}, {"test_points", o.test_points},
-          {"kick_rank", o.kick_rank}, {"initial_rank", o.initial_rank}};
+  nlohmann::json j = nlohmann::json::object();
+  write_fields(tt::cross_option_fields(), o, j);
+  return j;
+}
+
+tt::CrossOptions cross_options_from_json(const nlohmann::json& j, const std::string& name) {
+  return read_fields(tt::cross_option_fields(), j, name, tt::CrossOptions{});
 }
 
 nlohmann::json to_json(const TtpiConfig& c) {

@@ -36,6 +36,9 @@ TrainingProfile make_profile(const std::string& profile, const std::string& skil
 void set_state_nodes(TrainingProfile& p, int nodes);
 
 nlohmann::json to_json(const tt::CrossOptions& o);
+/// Reads the fields to_json(tt::CrossOptions) writes (missing ones keep the defaults); throws
+/// std::invalid_argument naming NAME.KEY for a bad or unknown field.
+tt::CrossOptions cross_options_from_json(const nlohmann::json& j, const std::string& name);
 nlohmann::json to_json(const TtpiConfig& c);
 nlohmann::json to_json(const EvalConfig& c);
 /// Reads the fields to_json(EvalConfig) writes; missing fields keep the values of `defaults`.

@@ -37,21 +37,6 @@ nlohmann::json spaces(const tt::Grid& g) {
 
 nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 
-// The cross options to_json(tt::CrossOptions) wrote; missing fields keep the defaults.
-tt::CrossOptions cross_options_from(const nlohmann::json& j) {
-  tt::CrossOptions o;
-  if (!j.is_object()) return o;
-  o.rmax = j.value("rmax", o.rmax);
-  o.eps = j.value("eps", o.eps);
-  o.pivot_tol = j.value("pivot_tol", o.pivot_tol);
-  o.max_sweeps = j.value("max_sweeps", o.max_sweeps);
-  o.converged_sweeps = j.value("converged_sweeps", o.converged_sweeps);
-  o.test_points = j.value("test_points", o.test_points);
-  o.kick_rank = j.value("kick_rank", o.kick_rank);
-  o.initial_rank = j.value("initial_rank", o.initial_rank);
-  return o;
-}
-
 nlohmann::json final_evaluation_json(const IterationStats& f, int steps) {
   return {{"backups", f.backups},
           {"steps", steps},
@@ -277,7 +262,7 @@ ReevaluateOutcome reevaluate_skill(const std::filesystem::path& dir, const std::
   s.steps = request.steps.value_or(final_steps > 0 ? final_steps : training.value("evaluation_steps", defaults.evaluation_steps));
   const double trained_tolerance = training.value("evaluation_tolerance", 0.0);
   s.tolerance = request.tolerance.value_or(trained_tolerance > 0.0 ? trained_tolerance : 1e-2);
-  s.cross = cross_options_from(training.value("value_cross", nlohmann::json::object()));
+  s.cross = cross_options_from_json(training.value("value_cross", nlohmann::json::object()), model.skill + " training.value_cross");
   s.value_round = training.value("value_round", defaults.value_round);
   s.value_rank = training.value("value_rank", defaults.value_rank);
   s.seed = model.metadata.value("seed", defaults.seed);

@@ -22,12 +22,7 @@ using Clock = std::chrono::steady_clock;
 
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-void check_cross(const tt::CrossOptions& o, const std::string& name) {
-  const std::string at = "TtpiConfig." + name + ".";
-  check_range(at + "eps", o.eps, 0.0, std::numeric_limits<double>::infinity(), true, true);
-  check_range(at + "rmax", o.rmax, 1, std::numeric_limits<int>::max());
-  check_range(at + "max_sweeps", o.max_sweeps, 1, std::numeric_limits<int>::max());
-}
+void check_cross(const tt::CrossOptions& o, const std::string& name) { check_fields(tt::cross_option_fields(), o, "TtpiConfig." + name); }
 
 int max_rank(const std::vector<int>& r) { return r.empty() ? 0 : *std::max_element(r.begin(), r.end()); }
 
