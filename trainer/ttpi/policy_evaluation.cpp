@@ -127,7 +127,7 @@ tt::TensorTrain PolicyEvaluation::run(const policy::TtPolicy& policy, const poli
   auto last_log = t0;
   auto log_progress = [&](int b, double bound, const EvaluationSettings& s, const std::vector<double>& d) {
     const auto now = std::chrono::steady_clock::now();
-    if (now - last_log < std::chrono::seconds(10)) return;
+    if (s.max_backups == 1 || now - last_log < std::chrono::seconds(10)) return;
     last_log = now;
     const double elapsed = std::chrono::duration<double>(now - t0).count();
     const int w = std::min(b, 10);
@@ -137,8 +137,9 @@ tt::TensorTrain PolicyEvaluation::run(const policy::TtPolicy& policy, const poli
       const double more = std::min(std::log(s.tolerance / bound) / std::log(rate), static_cast<double>(s.max_backups - b - 1));
       eta = more * elapsed / (b + 1);
     }
-    spdlog::info("{} evaluation: backup {}/{}, error bound {:.3g} of V's range (tolerance {:.3g}); {:.0f} s; ETA {:.0f} s", skill_.name(), b + 1,
-                 s.max_backups, bound, s.tolerance, elapsed, eta);
+    const std::string eta_text = std::isfinite(eta) ? fmt::format("ETA {:.0f} s", eta) : "ETA unknown (the bound is not shrinking yet)";
+    spdlog::info("{} evaluation: backup {}/{}, error bound {:.3g} of V's range (tolerance {:.3g}); {:.0f} s; {}", skill_.name(), b + 1,
+                 s.max_backups, bound, s.tolerance, elapsed, eta_text);
   };
   long evaluations = 0;
   st = EvaluationStats{};
