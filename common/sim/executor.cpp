@@ -5,6 +5,7 @@
 #include <deque>
 #include <stdexcept>
 
+#include "common/base/angles.hpp"
 #include "common/skills/registry.hpp"
 
 namespace lsp::sim {
@@ -12,6 +13,23 @@ namespace {
 
 std::string range_error(const char* field, double v, const char* range) {
   return std::string(field) + ": " + std::to_string(v) + " is outside " + range;
+}
+
+// A segment has settled when its observed state moves less than this over the settle window (0.5 s),
+// m or rad: a mean speed of 1 cm/s, a tenth of the skills' speed bound (0.1 m/s). A residual that
+// stopped improving is not enough: a push closing in on its goal position while the box turns away
+// keeps its residual level.
+constexpr double kSettledMotion = 0.005;
+
+// Distance between two skill states over the record's observed coordinates (angles wrapped).
+double moved(const skills::SkillRecord& record, const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  double d2 = 0.0;
+  for (int c : record.observed_columns) {
+    const bool angle = std::find(record.angle_columns.begin(), record.angle_columns.end(), c) != record.angle_columns.end();
+    const double d = angle ? std::remainder(b(c) - a(c), 2.0 * kPi) : b(c) - a(c);
+    d2 += d * d;
+  }
+  return std::sqrt(d2);
 }
 
 }  // namespace
@@ -175,6 +193,7 @@ SegmentResult Executor::run_segment(const skills::Skill& skill, const policy::Po
   const double dt = world_.spec().physics.control_period_s;
   const int window = std::max(1, static_cast<int>(std::lround(0.5 / dt)));  // settle window: 0.5 s
   std::deque<double> recent;
+  std::deque<Eigen::VectorXd> states;
   tt::PointBatch x(1, skill.state_grid().dims()), u;
   skills::BoolArray ok(1);
   Eigen::VectorXd s;
@@ -187,8 +206,10 @@ SegmentResult Executor::run_segment(const skills::Skill& skill, const policy::Po
     skill.success(x, ok);
     const double res = record.residual(s.transpose());
     recent.push_back(res);
-    if (static_cast<int>(recent.size()) > window) recent.pop_front();
-    if (ok(0) && (res < 1e-3 || (static_cast<int>(recent.size()) == window && recent.front() - res < 5e-4))) {
+    states.push_back(s);
+    if (static_cast<int>(recent.size()) > window) recent.pop_front(), states.pop_front();
+    if (ok(0) && (res < 1e-3 || (static_cast<int>(recent.size()) == window && recent.front() - res < 5e-4 &&
+                                 moved(record, states.front(), s) < kSettledMotion))) {
       r.end = "settled";
       break;
     }
@@ -198,7 +219,7 @@ SegmentResult Executor::run_segment(const skills::Skill& skill, const policy::Po
     }
     policy(x, u);
     const Command cmd = mapping.command(world_, obs, goal, s, u.row(0).transpose(), dt, target_);
-    const bool going = cmd.transfer ? transfer(cmd.target, -1.0, false) : advance(cmd.target, cmd.velocity);
+    const bool going = cmd.transfer ? transfer(cmd.target, cmd.opening, cmd.grasp) : advance(cmd.target, cmd.velocity);
     if (!going) {
       r.end = failure_;
       break;

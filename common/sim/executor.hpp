@@ -73,8 +73,9 @@ class Executor {
   /// Observation without noise (what is reported, not what the policy sees).
   Observation truth() const;
 
-  /// Runs the skill from the current state until its success test holds and its residual stopped
-  /// improving (settled), or horizon_s. `policy` is the skill's (one row per call).
+  /// Runs the skill from the current state until its success test holds, its residual stopped
+  /// improving and its observed state stopped moving (settled), or horizon_s. `policy` is the skill's
+  /// (one row per call).
   SegmentResult run_segment(const skills::Skill& skill, const policy::PolicyFunction& policy, const SkillExecution& mapping,
                             const SegmentGoal& goal, double horizon_s);
   /// Transfer to `target`: opening >= 0 sets the fingers during the move (releasing first when they

@@ -133,6 +133,14 @@ class BodyTwistExecution final : public SkillExecution {
   Command command(const SimWorld& w, const Observation& o, const SegmentGoal& g, const Eigen::VectorXd&, const Eigen::VectorXd& u,
                   double dt, const HandPose& target) const override {
     const Eigen::Vector3d B = planar_of(o, g);
+    if (g.body == SegmentGoal::Body::object && !(w.pads_touch_object() && w.finger_opening() > kHeldOpening)) {
+      Command regrasp;
+      regrasp.target = contact(w, o, g);
+      regrasp.transfer = true;
+      regrasp.opening = gripper_opening(w);
+      regrasp.grasp = true;
+      return regrasp;
+    }
     const double c = std::cos(g.planar(2)), s = std::sin(g.planar(2));
     const Eigen::Vector2d v(c * u(0) - s * u(1), s * u(0) + c * u(1));
     const double omega = u(2);
@@ -155,11 +163,24 @@ class BodyTwistExecution final : public SkillExecution {
   bool needs_contact() const override { return true; }
   HandPose contact(const SimWorld& w, const Observation& o, const SegmentGoal& g) const override {
     if (g.body != SegmentGoal::Body::object) return o.hand;  // the hook is already held
-    // Grip across the object's narrower horizontal extent (its heading is along one face normal).
+    // Grip across the object's narrower horizontal extent (its heading is along one face normal),
+    // unless that puts a pad between the object and the wall at the goal: pinched there, it holds
+    // the object off the wall and drags it up when the hand lets go and lifts.
     const double h = planar_of(o, g)(2);
-    return top_grasp(w, o.object, width_across(w, o.object, h) <= width_across(w, o.object, h + kHalfPi) ? h : h + kHalfPi, o.hand);
+    double first = h, second = h + kHalfPi;
+    if (width_across(w, o.object, second) < width_across(w, o.object, first)) std::swap(first, second);
+    return top_grasp(w, o.object, pad_at_wall(w, o, g, first - h) && !pad_at_wall(w, o, g, second - h) ? second : first, o.hand);
   }
   double gripper_opening(const SimWorld& w) const override { return w.spec().physics.finger_open_m; }
+
+ private:
+  // Whether, closing at `rel` to the object's heading, the outer face of a closed pad would be past
+  // the wall when the object is at the segment's goal.
+  static bool pad_at_wall(const SimWorld& w, const Observation& o, const SegmentGoal& g, double rel) {
+    if (!w.spec().has_wall) return false;
+    const double half = 0.5 * width_across(w, o.object, planar_of(o, g)(2) + rel) + 2.0 * pad_half_size(w.spec())(1);
+    return g.planar(1) + std::abs(std::sin(g.planar(2) + rel)) * half > w.spec().wall_y;
+  }
 };
 
 class WallPivotExecution final : public SkillExecution {

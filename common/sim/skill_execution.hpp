@@ -8,8 +8,9 @@
 //    the pusher velocity in face f_n's frame, rotated into the world by the observed yaw; a new face
 //    (or a hand that is not at that face) asks for a transfer to it at the same p_y (lift, move, lower).
 //  - body_twist: state (x, y, theta) of the body in the goal frame; action (v_x, v_y, omega) in the
-//    goal frame moves the body: the hand (pressed on the object's top, or holding the hook) gets the
-//    body's twist at the grasp point, v_hand = v + omega z x (p_hand - p_body).
+//    goal frame moves the body: the hand (gripping the object's top, or holding the hook) gets the
+//    body's twist at the grasp point, v_hand = v + omega z x (p_hand - p_body). A hand that does not
+//    hold the object (pushed out of it, or closed on nothing) grasps it again where it is.
 //  - wall_pivot: state (beta, beta_goal), beta the observed rotation about the wall's horizontal axis
 //    (world x) since the segment started; action beta_dot advances a commanded beta whose box pose
 //    follows the model's kinematics (the wall edge slides up the wall: common/skills/pivot.hpp), and
@@ -45,8 +46,11 @@ using skills::SegmentGoal;
 struct Command {
   HandPose target;
   Eigen::Matrix<double, 5, 1> velocity = Eigen::Matrix<double, 5, 1>::Zero();
-  /// Move to `target` by a transfer (lift, move, lower) before going on.
+  /// Move to `target` by a transfer (lift, move, lower) before going on; with `opening` >= 0 the
+  /// fingers open to it on the way (letting go of anything held first), and `grasp` closes them there.
   bool transfer = false;
+  double opening = -1.0;
+  bool grasp = false;
 };
 
 class SkillExecution {

@@ -278,7 +278,7 @@ void add_execute_bench(CLI::App& app) {
   sub->add_option("--condition", cfg->conditions, "conditions to run (default: all: nominal friction_low friction_high disturbance noise)")
       ->check(CLI::IsMember(condition_names()));
   sub->add_option("--max-iterations", cfg->max_iterations, "MCTS iterations of each plan and replan, [1, 1e6] (default: 100)")->check(CLI::Range(1, 1000000));
-  sub->add_option("--replans", cfg->replans, "replans allowed with replanning on, [1, 20] (default: 2, as the demo)")->check(CLI::Range(1, 20));
+  sub->add_option("--replans", cfg->replans, "new plans adopted at most with replanning on (attempts that find none do not count), [1, 20] (default: 2, as the demo)")->check(CLI::Range(1, 20));
   sub->add_option("--seed", cfg->seed, "seed of the targets, the plans and the perturbations (default: 1)");
   sub->add_option("--friction-low", cfg->friction_low, "friction_low: every contact friction times this, (0, 1] (default: 0.7)")->check(CLI::Range(1e-3, 1.0));
   sub->add_option("--friction-high", cfg->friction_high, "friction_high: every contact friction times this, [1, 10] (default: 1.3)")->check(CLI::Range(1.0, 10.0));

@@ -131,7 +131,7 @@ int main(int argc, char** argv) {
     execute->add_option("--push-start", exec_command.push_start_s, "... starting at this execution time, s")->capture_default_str();
     execute->add_option("--push-duration", exec_command.push_duration_s, "... for this long, s, 0-60")->capture_default_str();
     execute->add_option("--perturbation-seed", exec_command.perturbation_seed, "Seed of the observation noise, >= 0 (default 0)");
-    execute->add_option("--replan", exec_command.replan, "Replans allowed when the scene is off the plan by more than the domain's "
+    execute->add_option("--replan", exec_command.replan, "New plans adopted at most when the scene is off the plan by more than the domain's "
                                                          "replan_error, 0-20 (0: off)")
         ->check(CLI::Range(0, 20))->capture_default_str();
     execute->add_option("--horizon", exec_command.horizon_s, "Longest a skill segment may run, simulated s, (0, 600] (default 20)");

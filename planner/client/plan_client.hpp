@@ -103,7 +103,7 @@ struct ExecuteCommand {
   std::string push_force;
   double push_start_s = 1.0;
   double push_duration_s = 0.5;
-  /// Replans allowed, [0, 20].
+  /// New plans adopted at most (attempts that find none do not count), [0, 20].
   int replan = 0;
   /// Write the executed trajectory drawing (execute_svg.hpp) here; empty: none.
   std::string svg_path;

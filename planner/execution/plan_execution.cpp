@@ -177,13 +177,16 @@ ExecutionResult execute_plan(const PlanningDomain& domain, const SkillLibrary& l
     const int op = domain.task.find_operator(current.skeleton[k]);
     if (op >= 0 && pddl::applicable(symbolic, domain.task.operators[op])) symbolic = pddl::succ(symbolic, domain.task.operators[op]);
     const Eigen::VectorXd seen = observed_configuration(g, world, &after, replan_error);
+    // What the step's effects say, corrected by what the poses show (start.json's atoms: a block
+    // pushed out of reach is no longer Reachable, whatever the plan expected).
+    if (!domain.start.empty()) symbolic = apply_start_facts(domain.start, derive_start_facts(domain.start, g, seen), symbolic);
     st.off_plan = off_plan(g, seen, after);
     st.plan = plan_index;
     out.steps.push_back(st);
     if (!ex.failure().empty()) break;
     const bool last = k + 1 == current.actions.size();
     const bool off = last ? final_error_of(seen, query.target) >= g.success_error : st.off_plan > replan_error;
-    if (!off || static_cast<int>(out.replans.size()) >= config.max_replans) continue;
+    if (!off || plan_index >= config.max_replans) continue;
     ReplanRecord rr;
     rr.after_step = static_cast<int>(out.steps.size());
     rr.off_plan = st.off_plan;

@@ -3,7 +3,8 @@
 // simulated scene (common/sim), from the configuration actually reached, towards the step's planned
 // subgoal; after each step, when the observed configuration is off the plan by more than the domain's
 // replan_error (physics section), the planner plans again from the observed configuration and the
-// symbolic state reached so far (up to max_replans times), and execution goes on with the new plan.
+// symbolic state reached so far (its atoms that follow from the poses re-derived from what is
+// observed), and execution goes on with the new plan (up to max_replans new plans).
 
 #include <functional>
 #include <map>
@@ -20,7 +21,8 @@ namespace lsp::planner {
 
 struct ExecuteConfig {
   sim::Perturbation perturbation;
-  /// Replans allowed; 0: replanning off. [0, 20].
+  /// New plans adopted at most; 0: replanning off. [0, 20]. An attempt that finds no plan does not
+  /// count (execution goes on with the plan it has), but is reported.
   int max_replans = 0;
   /// Longest a skill segment may run, simulated s; (0, 600].
   double horizon_s = 20.0;

@@ -237,3 +237,43 @@ TEST_CASE("a closed pusher at a face leaves the box on the table when it moves a
   for (const sim::Sample& q : ex.samples()) highest = std::max(highest, q.object(2));
   CHECK(highest <= o(2) + 1e-3);
 }
+
+TEST_CASE("pull grips across the axis parallel to the wall when its goal is at the wall, and grasps again when it lost the box", "[sim]") {
+  sim::SceneSpec s = box_scene();
+  s.has_wall = true;
+  s.wall_y = 0.35;
+  sim::SimWorld w(s);
+  skills::Pose6 o;
+  o << 0.5, 0.1, 0.5 * s.object_size(2), 0.0, 0.0, 0.3;  // a square box, turned
+  w.set_object_pose(o);
+  sim::HandPose far;
+  far.position << 0.3, -0.2, 0.2;
+  w.set_hand(far, 0.0);
+  const sim::SkillExecution& pull = sim::skill_execution("pull");
+  sim::Observation obs;
+  obs.object = w.object_pose();
+  obs.hand = w.hand();
+  // The goal: flush with the wall at yaw pi/2 (one of pull_wall's), so the box turns by pi/2 - 0.3.
+  // The pads close along the hand's y axis (-sin yaw, cos yaw); of the box's two face pairs (equal,
+  // the box is square) the one whose normal will be along world x at the goal is chosen, so that no
+  // pad ends between the box and the wall: now that normal is at 0.3 + pi/2.
+  sim::SegmentGoal g;
+  g.planar << 0.5, s.wall_y - 0.5 * s.object_size(1), 0.5 * kPi;
+  for (double goal_yaw : {0.5 * kPi, 0.0}) {
+    g.planar(2) = goal_yaw;
+    const sim::HandPose grip = pull.contact(w, obs, g);
+    const double closing = std::atan2(std::cos(grip.yaw), -std::sin(grip.yaw));
+    CHECK(std::abs(std::cos(closing - o(5) + goal_yaw)) >= 1.0 - 1e-9);
+  }
+  // Away from the wall both axes are clear: the square box is gripped across either face pair.
+  g.planar(1) = 0.0;
+  const sim::HandPose free = pull.contact(w, obs, g);
+  CHECK(std::abs(std::sin(2.0 * (std::atan2(std::cos(free.yaw), -std::sin(free.yaw)) - o(5)))) <= 1e-9);
+  // The hand holds nothing: the pull asks for a transfer that grasps the box where it is.
+  const Eigen::VectorXd state = pull.state(w, obs, g);
+  const sim::Command c = pull.command(w, obs, g, state, Eigen::Vector3d(0.1, 0.0, 0.0), s.physics.control_period_s, obs.hand);
+  CHECK(c.transfer);
+  CHECK(c.grasp);
+  CHECK(c.opening == s.physics.finger_open_m);
+  CHECK((c.target.position.head<2>() - o.head<2>()).norm() <= 1e-12);
+}

@@ -230,7 +230,7 @@ class Client:
         solution number `solution` (1 = best) closed-loop in the daemon's MuJoCo scene. Model mismatch:
         friction_scale and mass_scale (factors); observation_noise (std, skill units); an external force
         disturbance_force = (fx, fy, fz) N on the object from disturbance_start_s for disturbance_duration_s;
-        replan: replans allowed when the world is off the plan after a step; horizon_s: time limit of a step."""
+        replan: new plans adopted at most when the world is off the plan after a step (attempts that find none do not count); horizon_s: time limit of a step."""
         p = self.plan_params(domain, target, initial=initial, **plan_options)
         named = {"solution": solution, "friction_scale": friction_scale, "mass_scale": mass_scale,
                  "observation_noise": observation_noise, "perturbation_seed": perturbation_seed, "replan": replan,
