@@ -1,6 +1,7 @@
 // rollout(): discounted return and success of a known policy on the grid integrator, in closed form.
 #include <catch2/catch.hpp>
 
+#include <atomic>
 #include <cmath>
 
 #include "common/policy/rollout.hpp"
@@ -48,6 +49,17 @@ TEST_CASE("rollout matches the closed-form return of a constant-velocity policy"
   CHECK(r.success_rate() == Approx(2.0 / 3.0));
   CHECK(std::abs(r.final_state(0, 0)) < 1e-9);
   CHECK(r.final_state(1, 1) == Approx(0.2));
+
+  // A row whose state a step leaves unchanged is not simulated further (its return is the geometric
+  // tail): rows 0 and 1 rest after 6 and 4 steps, row 2 after its first.
+  std::atomic<long> asked{0};
+  const policy::PolicyFunction counted = [&](const tt::PointBatch& x, tt::PointBatch& u) {
+    asked += x.rows();
+    pi(x, u);
+  };
+  const policy::RolloutResult c = policy::rollout(skill, counted, starts, cfg);
+  CHECK(c.discounted_return.isApprox(r.discounted_return));
+  CHECK(asked.load() == 6 + 4 + 1);
 }
 
 TEST_CASE("rollout rejects bad input", "[policy]") {
