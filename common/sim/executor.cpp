@@ -200,6 +200,12 @@ SegmentResult Executor::run_segment(const skills::Skill& skill, const policy::Po
   const skills::SkillRecord& record = skills::skill_record(skill.name());
   target_ = world_.hand();
   while (true) {
+    // The world may be unsound before the first step (a diverged earlier move, a bad pose set).
+    if (failure_.empty() && !world_.fault().empty()) failure_ = "fault: " + world_.fault();
+    if (!failure_.empty()) {
+      r.end = failure_;
+      break;
+    }
     const Observation obs = observe();
     s = mapping.state(world_, obs, goal);
     x.row(0) = s.transpose();

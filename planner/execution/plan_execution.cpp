@@ -197,6 +197,9 @@ ExecutionResult execute_plan(const PlanningDomain& domain, const SkillLibrary& l
     q.deadline_ms.reset();
     PlannerConfig pc = config.planner;
     if (config.stop) pc.stop = config.stop;
+    // A new plan must reach the target as closely as a first plan pauses at (first_solution_error),
+    // not merely within the domain's success_error: executing it adds the skills' own final error.
+    if (pc.error_threshold <= 0 && pc.first_solution_error > 0) pc.error_threshold = std::min(pc.first_solution_error, g.success_error);
     const PlanResult pr = plan(domain, library, q, pc);
     if (!pr.solutions.empty()) {
       current = pr.solutions.front();
