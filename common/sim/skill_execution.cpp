@@ -29,6 +29,14 @@ Eigen::Vector3d planar_of(const Observation& o, const SegmentGoal& g) {
   return {o.object(0), o.object(1), skills::heading_on_rest(o.object, g.rest(0), g.rest(1))};
 }
 
+// The object resting flat at the table's centre, yaw 0: where a trial's goal puts it.
+skills::Pose6 centre_rest(const SimWorld& w) {
+  const SceneSpec& sp = w.spec();
+  skills::Pose6 p;
+  p << 0.5 * (sp.table_x_lo + sp.table_x_hi), 0.5 * (sp.table_y_lo + sp.table_y_hi), sp.table_z + 0.5 * sp.object_size(2), 0.0, 0.0, 0.0;
+  return p;
+}
+
 // Width of the object box across world direction phi (horizontal), m.
 double width_across(const SimWorld& w, const skills::Pose6& p, double phi) {
   const Eigen::Vector3d d = skills::rotation_rpy(p(3), p(4), p(5)).transpose() * Eigen::Vector3d(std::cos(phi), std::sin(phi), 0.0);
@@ -98,12 +106,31 @@ class PusherFaceExecution final : public SkillExecution {
     return cmd;
   }
 
-
- private:
   struct Contact {
     double gap = 0.0, p_y = 0.0;
     int face = 0;
   };
+  std::optional<Stage> stage(SimWorld& w, const Eigen::VectorXd& s, bool) const override {
+    Stage st;
+    const skills::Pose6 rest = centre_rest(w);
+    st.goal.planar << rest(0), rest(1), rest(5);
+    const Eigen::Vector3d B = skills::se2_from_frame(s.head<3>(), st.goal.planar);
+    skills::Pose6 o = rest;
+    o << B(0), B(1), rest(2), 0.0, 0.0, B(2);
+    w.set_object_pose(o);
+    const int f = std::clamp(static_cast<int>(std::lround(s(5))), 0, 3);
+    const double phi = B(2) + f * kHalfPi;
+    const Eigen::Vector2d n(std::cos(phi), std::sin(phi)), t(-std::sin(phi), std::cos(phi));
+    const double back = half_depth(w, f) + w.spec().pusher_radius + std::max(0.0, s(3));
+    HandPose h;
+    h.position << B(0) - back * n(0) + s(4) * t(0), B(1) - back * n(1) + s(4) * t(1), o(2);
+    h.yaw = closing_yaw(phi, 0.0);
+    w.set_hand(h, 0.0);
+    st.fingers = 0.0;
+    return st;
+  }
+
+ private:
   static double half_depth(const SimWorld& w, int f) { return 0.5 * w.spec().object_size(f % 2 == 0 ? 0 : 1); }
   static double half_width(const SimWorld& w, int f) { return 0.5 * w.spec().object_size(f % 2 == 0 ? 1 : 0); }
   // The pusher (grasp point) in the frame of the face it is most behind.
@@ -173,6 +200,24 @@ class BodyTwistExecution final : public SkillExecution {
   }
   double gripper_opening(const SimWorld& w) const override { return w.spec().physics.finger_open_m; }
 
+  std::optional<Stage> stage(SimWorld& w, const Eigen::VectorXd& s, bool) const override {
+    Stage st;
+    const skills::Pose6 rest = centre_rest(w);
+    st.goal.planar << rest(0), rest(1), rest(5);
+    const Eigen::Vector3d B = skills::se2_from_frame(s.head<3>(), st.goal.planar);
+    skills::Pose6 o = rest;
+    o(0) = B(0), o(1) = B(1), o(5) = B(2);
+    w.set_object_pose(o);
+    Observation obs;
+    obs.object = o;
+    const HandPose h = contact(w, obs, st.goal);
+    // The pads on the faces across the closing axis, then squeezing.
+    const double phi = std::atan2(std::cos(h.yaw), -std::sin(h.yaw));
+    w.set_hand(h, 0.5 * width_across(w, o, phi));
+    st.fingers = 0.0;
+    return st;
+  }
+
  private:
   // Whether, closing at `rel` to the object's heading, the outer face of a closed pad would be past
   // the wall when the object is at the segment's goal.
@@ -210,6 +255,26 @@ class WallPivotExecution final : public SkillExecution {
   bool needs_contact() const override { return true; }
   HandPose contact(const SimWorld& w, const Observation& o, const SegmentGoal& g) const override { return hand_at(w, g, 0.0, o.hand); }
   double gripper_opening(const SimWorld& w) const override { return w.spec().physics.finger_open_m; }
+
+  std::optional<Stage> stage(SimWorld& w, const Eigen::VectorXd& s, bool) const override {
+    if (!w.spec().has_wall) return std::nullopt;
+    Stage st;
+    skills::Pose6 start = centre_rest(w);
+    start(1) = w.spec().wall_y - 0.5 * w.spec().object_size(1);
+    st.goal.pivot_start = start;
+    st.goal.beta_goal = s(1);
+    // The box at angle beta of the model's kinematics, held by its faces normal to world x.
+    const double beta = std::clamp(s(0), 0.0, kHalfPi);
+    const Eigen::Vector3d ext = half_extents(w, start);
+    const double l1 = ext(1), l2 = ext(2), cb = std::cos(beta), sb = std::sin(beta);
+    skills::Pose6 o = start;
+    o.head<3>() << start(0), w.spec().wall_y - (l1 * cb + l2 * sb), w.spec().table_z + l1 * sb + l2 * cb;
+    o.tail<3>() = skills::rpy_of(skills::rotation_rpy(beta, 0.0, 0.0) * skills::rotation_rpy(start(3), start(4), start(5)));
+    w.set_object_pose(o);
+    w.set_hand(hand_at(w, st.goal, beta, HandPose{}), 0.5 * w.spec().object_size(0));
+    st.fingers = 0.0;
+    return st;
+  }
 
  private:
   // The hand holding the box at its top by the faces normal to world x, the box at angle beta of the
@@ -252,6 +317,33 @@ class HandPoseExecution final : public SkillExecution {
     return cmd;
   }
 
+  std::optional<Stage> stage(SimWorld& w, const Eigen::VectorXd& s, bool holding) const override {
+    // The goal: a top grasp of the object resting at the table's centre (pick), or that object
+    // placed there, held by such a grasp (place). The hand has no roll joint: the start's roll is
+    // dropped (the trial's caller rolls the analytic model out from the state as staged).
+    Stage st;
+    const skills::Pose6 rest = centre_rest(w);
+    skills::Pose6 grasp = rest;
+    grasp(2) = rest(2) + 0.5 * w.spec().object_size(2);
+    st.goal.hand = grasp;
+    skills::Pose6 rel = s.head<6>();
+    rel(3) = 0.0;
+    const skills::Pose6 hand = skills::se3_from_frame(rel, grasp);
+    const HandPose h = hand_pose_from(hand.head<3>(), skills::rotation_rpy(hand(3), hand(4), hand(5)), HandPose{});
+    if (holding) {
+      st.goal.held = SegmentGoal::Body::object;
+      st.goal.held_goal = rest;
+      // The object where the grasp puts it relative to the hand.
+      w.set_object_pose(skills::se3_from_frame(skills::se3_in_frame(rest, grasp), h.pose6()));
+      w.set_hand(h, 0.5 * w.spec().object_size(1));
+      st.fingers = 0.0;
+    } else {
+      w.set_object_pose(rest);
+      w.set_hand(h, w.spec().physics.finger_open_m);
+      st.fingers = w.spec().physics.finger_open_m;
+    }
+    return st;
+  }
 };
 
 // One mapping per way of moving, by the name a skill record's `execution` gives.

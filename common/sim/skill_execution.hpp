@@ -19,6 +19,7 @@
 //    state s + u dt mapped back to the world (Phi) is the hand's target.
 // The distance of a state from the skill's goal is the record's residual.
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -68,6 +69,17 @@ class SkillExecution {
   virtual HandPose contact(const SimWorld&, const Observation& obs, const SegmentGoal&) const { return obs.hand; }
   /// Gripper opening while making contact and during the segment (0: closed or squeezing).
   virtual double gripper_opening(const SimWorld&) const { return 0.0; }
+
+  /// A start of a trial of the skill alone (lsp-train eval --physics): the world set so that this
+  /// mapping observes skill state `state` towards a goal it chooses in the scene (the object resting
+  /// at the table's centre; against the wall for a pivot), the object between the pads when the
+  /// mapping holds it there (`holding`: place). Returns the goal and the finger command to settle
+  /// with, or nothing when the scene cannot show that state (a pivot without a wall).
+  struct Stage {
+    SegmentGoal goal;
+    double fingers = 0.0;
+  };
+  virtual std::optional<Stage> stage(SimWorld& world, const Eigen::VectorXd& state, bool holding) const = 0;
 };
 
 /// The mapping the record of `skill` names; throws std::invalid_argument naming the skill, the

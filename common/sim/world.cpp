@@ -321,6 +321,27 @@ void SimWorld::scale_mass(double k) {
   mj_forward(m_, d_);
 }
 
+double SimWorld::deepest_penetration() const {
+  double deepest = 0.0;
+  for (int c = 0; c < d_->ncon; ++c) deepest = std::max(deepest, -d_->contact[c].dist);
+  return deepest;
+}
+
+bool SimWorld::object_over_table() const {
+  const skills::Pose6 o = object_pose();
+  const Eigen::Vector3d ext = 0.5 * (skills::rotation_rpy(o(3), o(4), o(5)).cwiseAbs() * spec_.object_size);
+  const bool inside = o(0) - ext(0) >= spec_.table_x_lo && o(0) + ext(0) <= spec_.table_x_hi && o(1) - ext(1) >= spec_.table_y_lo &&
+                      o(1) + ext(1) <= spec_.table_y_hi;
+  return inside && (!spec_.has_wall || o(1) + ext(1) <= spec_.wall_y + 1e-9);
+}
+
+bool SimWorld::hand_within_reach() const {
+  const Eigen::Vector3d p = hand().position;
+  for (int i = 0; i < 3; ++i)
+    if (p(i) < spec_.hand_lo(i) || p(i) > spec_.hand_hi(i)) return false;
+  return std::hypot(p(0) - spec_.base_x, p(1) - spec_.base_y) <= spec_.reach;
+}
+
 std::string SimWorld::fault() const {
   for (int i = 0; i < m_->nq; ++i)
     if (!std::isfinite(d_->qpos[i])) return "non-finite position (the simulation diverged)";

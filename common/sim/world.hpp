@@ -89,6 +89,14 @@ class SimWorld {
   void scale_friction(double factor);
   void scale_mass(double factor);
 
+  /// Deepest penetration among the current contacts, m (0 when none overlaps).
+  double deepest_penetration() const;
+  /// Whether the object's box lies over the table top (its footprint inside the table's extent and on
+  /// the free side of the wall).
+  bool object_over_table() const;
+  /// Whether the hand's grasp point is inside the workspace box and the reach disc.
+  bool hand_within_reach() const;
+
   /// "" while sound; otherwise why not (non-finite state, solver blow-up, object out of the world).
   std::string fault() const;
 

@@ -117,10 +117,12 @@ SkillRecord pull_record() {
   return r;
 }
 
-// pick and place: the same 6-D pose regulation (end effector in the grasp or placement frame), two models.
-SkillRecord pose_record(const std::string& name) {
+// pick and place: the same 6-D pose regulation (end effector in the grasp or placement frame), two models;
+// place is executed holding the object.
+SkillRecord pose_record(const std::string& name, bool holds_object) {
   SkillRecord r;
   r.name = name;
+  r.execution_holds_object = holds_object;
   r.make = [name](const nlohmann::json& o) { return std::make_unique<VelocitySkill>(name, VelocitySkill::Space::spatial, o); };
   r.state_dims = 6, r.world_dims = 6;
   r.position_columns = {0, 1, 2}, r.angle_columns = {3, 4, 5}, r.observed_columns = {0, 1, 2, 3, 4, 5};
@@ -137,6 +139,6 @@ SkillRecord pose_record(const std::string& name) {
 
 }  // namespace
 
-std::vector<SkillRecord> library_records() { return {push_record(), pivot_record(), pull_record(), pose_record("pick"), pose_record("place")}; }
+std::vector<SkillRecord> library_records() { return {push_record(), pivot_record(), pull_record(), pose_record("pick", false), pose_record("place", true)}; }
 
 }  // namespace lsp::skills

@@ -81,6 +81,9 @@ struct SkillRecord {
   /// (common/sim/skill_execution.hpp: observed scene -> skill state, action -> hand command); a new
   /// skill that moves like an existing one names that one's mapping. Empty: it cannot be executed.
   std::string execution;
+  /// Executed holding the object (place carries what pick took): a trial of the skill alone in a
+  /// simulator (lsp-train eval --physics) starts with the object between the pads.
+  bool execution_holds_object = false;
 
   /// Training settings per profile name (tiny, quick, paper).
   std::map<std::string, TrainingEntry> training;

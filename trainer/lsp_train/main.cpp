@@ -25,6 +25,7 @@
 #include "common/policy/skill_model.hpp"
 #include "common/skills/skill.hpp"
 #include "common/store/model_store.hpp"
+#include "trainer/lsp_train/physics_eval.hpp"
 #include "trainer/ttpi/metrics.hpp"
 #include "trainer/ttpi/profiles.hpp"
 #include "trainer/ttpi/skill_store.hpp"
@@ -162,6 +163,53 @@ int run_eval(const std::string& skill, const fs::path& store, std::optional<int>
   return 0;
 }
 
+// `eval SKILL --physics`: the policy alone in MuJoCo next to its analytic rollouts from the same starts.
+int run_physics_eval(const std::string& skill, const fs::path& store, const fs::path& domains, const std::string& domain,
+                     std::optional<int> starts, std::optional<std::uint64_t> seed, std::optional<int> horizon, std::optional<double> fraction,
+                     const std::string& format, int threads) {
+  check_skill(skill, false);
+  set_threads(threads);
+  if (format != "text" && format != "json") throw InputError("--format = '" + format + "' is not allowed; allowed: text, json");
+  if (starts && (*starts < 1 || *starts > 100000)) throw InputError("--starts = " + std::to_string(*starts) + " is out of range; allowed [1, 1e5] with --physics");
+  if (horizon && (*horizon < 1 || *horizon > 100000)) throw InputError("--horizon = " + std::to_string(*horizon) + " is out of range; allowed [1, 1e5] with --physics");
+  if (fraction && !(*fraction > 0 && *fraction <= 1)) throw InputError("--start-fraction = " + std::to_string(*fraction) + " is out of range; allowed (0, 1]");
+  check_store_dir(store);
+  const policy::SkillModel m = policy::load_skill_model(store, skill);
+  trainer::EvalConfig stored;
+  if (m.metadata.contains("evaluation")) stored = trainer::eval_config_from_json(m.metadata["evaluation"], stored);
+  trainer::PhysicsEvalConfig c;
+  try {
+    c.domain = domain.empty() ? trainer::domain_for_skill(domains, skill) : domains / domain;
+  } catch (const std::invalid_argument& e) {
+    throw InputError(e.what());
+  }
+  if (!fs::exists(c.domain / "geometry.json")) throw InputError("--domain: " + (c.domain / "geometry.json").string() + " does not exist");
+  c.starts = starts.value_or(200);
+  c.seed = seed.value_or(stored.seed);
+  c.start_fraction = fraction.value_or(stored.start_fraction);
+  c.horizon_steps = horizon.value_or(stored.rollout.steps);
+  const trainer::PhysicsEvalResult r = trainer::physics_eval(m, c);
+  if (format == "json") {
+    nlohmann::json ends = nlohmann::json::object();
+    for (const auto& [k, v] : r.ends) ends[k] = v;
+    std::cout << nlohmann::json{{"skill", skill}, {"domain", r.domain}, {"starts", r.starts}, {"drawn", r.drawn}, {"staged", r.staged},
+                                {"analytic_success", r.analytic_success}, {"physics_success", r.physics_success},
+                                {"analytic_only", r.analytic_only}, {"physics_only", r.physics_only}, {"ends", ends},
+                                {"horizon_steps", c.horizon_steps}, {"seed", c.seed}, {"start_fraction", c.start_fraction},
+                                {"sim_s", r.sim_s}, {"eval_seconds", r.seconds}}
+                     .dump()
+              << "\n";
+  } else {
+    std::string ends;
+    for (const auto& [k, v] : r.ends) ends += (ends.empty() ? "" : ", ") + k + " " + std::to_string(v);
+    std::printf("%s in MuJoCo (%s scene): success %.3f, analytic %.3f over %d starts (of %d drawn: those the scene can show; analytic "
+                "only %d, MuJoCo only %d; ends: %s); horizon %d steps, seed %llu, start fraction %g; %.0f s simulated in %.1f s\n",
+                skill.c_str(), r.domain.c_str(), r.physics_success, r.analytic_success, r.staged, r.drawn, r.analytic_only, r.physics_only,
+                ends.c_str(), c.horizon_steps, static_cast<unsigned long long>(c.seed), c.start_fraction, r.sim_s, r.seconds);
+  }
+  return 0;
+}
+
 int run_evaluate(const std::string& skill, const fs::path& store, const trainer::ReevaluateRequest& req, int threads) {
   check_skill(skill, false);
   set_threads(threads);
@@ -270,6 +318,17 @@ int main(int argc, char** argv) {
                    "Draw starts and pairs from the centred fraction of every continuous state axis; (0, 1] (default: the stored one, 1 = the whole domain)");
   eval->add_option("--format", format, "Output: text or json")->capture_default_str();
   eval->add_option("--threads", threads, "OpenMP threads; 0 = all cores; [0, 1024]")->capture_default_str();
+  bool physics = false;
+  fs::path domains_dir = "models/domains";
+  std::string physics_domain;
+  eval->add_flag("--physics", physics,
+                 "Run the policy alone in MuJoCo instead (the model gap): each start staged in a domain's scene, closed-loop at 100 Hz "
+                 "for --horizon x dt simulated seconds, beside the analytic rollouts from the same starts as staged; --starts default 200, "
+                 "--pairs unused");
+  eval->add_option("--domains", domains_dir, "With --physics: directory of the domain folders")->capture_default_str();
+  eval->add_option("--domain", physics_domain,
+                   "With --physics: the domain whose scene (geometry.json) the trials run in (default: the first, by name, with an operator "
+                   "running the skill)");
 
   trainer::ReevaluateRequest reeval;
   std::optional<int> reeval_steps;
@@ -319,6 +378,7 @@ int main(int argc, char** argv) {
       req.top_k = top_k;
       return run_train(train_names, store, req, threads);
     }
+    if (*eval && physics) return run_physics_eval(skill, store, domains_dir, physics_domain, starts, seed, horizon, fraction, format, threads);
     if (*eval) return run_eval(skill, store, starts, pairs, seed, horizon, fraction, format, threads);
     if (*evaluate) {
       reeval.steps = reeval_steps;

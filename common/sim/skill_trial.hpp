@@ -1,0 +1,39 @@
+#pragma once
+// A skill tried alone in MuJoCo (the model-gap table of `lsp-train eval --physics`): each start,
+// given in the skill's own coordinates, is staged in a fresh world of the scene by the skill's
+// execution mapping (SkillExecution::stage), the hand settles on it, and the stored policy runs
+// closed-loop exactly as in plan execution until the segment settles or the horizon. The state as
+// staged is returned, so the caller can roll the skill's own model out from the same start.
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "common/policy/tt_policy.hpp"
+#include "common/sim/scene.hpp"
+#include "common/skills/skill.hpp"
+
+namespace lsp::sim {
+
+struct TrialOutcome {
+  /// The scene could show the start: the mapping could stage it (a pivot needs a wall), the object
+  /// lies over the table and nothing overlaps.
+  bool staged = false;
+  /// The skill state observed once the hand settled on the staged start (what the policy starts
+  /// from; the hand cannot roll, so a pick start loses its roll).
+  Eigen::VectorXd start;
+  /// The skill's success test on the true final state; how the segment ended ("settled", "horizon",
+  /// "fault: ...").
+  bool success = false;
+  std::string end;
+  double sim_s = 0.0;
+};
+
+/// Runs `skill` with `policy` from every row of `starts` (skill states), horizon_s simulated seconds
+/// at most each. Throws std::invalid_argument when the skill's record names no execution mapping or
+/// a start has the wrong size.
+std::vector<TrialOutcome> trial_skill(const skills::Skill& skill, const policy::PolicyFunction& policy, const SceneSpec& scene,
+                                      const tt::PointBatch& starts, double horizon_s);
+
+}  // namespace lsp::sim
