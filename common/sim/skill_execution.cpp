@@ -279,12 +279,16 @@ class WallPivotExecution final : public SkillExecution {
  private:
   // The hand holding the box at its top by the faces normal to world x, the box at angle beta of the
   // model's kinematics: centre (wall distance, height) = pivot_box_centre(beta, l1, l2) from the
-  // wall-floor corner, orientation Rx(beta) R_start.
+  // wall-floor corner (the box's wall-side face when it started), orientation Rx(beta) R_start.
   static HandPose hand_at(const SimWorld& w, const SegmentGoal& g, double beta, const HandPose& near) {
     const Eigen::Vector3d ext = half_extents(w, g.pivot_start);
     const double l1 = ext(1), l2 = ext(2);
     const double cb = std::cos(beta), sb = std::sin(beta);
-    const Eigen::Vector3d centre(g.pivot_start(0), w.spec().wall_y - (l1 * cb + l2 * sb), w.spec().table_z + l1 * sb + l2 * cb);
+    // The path starts where the box is: a push that stopped short of the wall (inside its 0.03 m
+    // success test) leaves the box's face a little off it, and the hand, holding the box, moves it
+    // along the same path shifted by that gap rather than grasping it off centre.
+    const double wall = std::min(w.spec().wall_y, g.pivot_start(1) + l1);
+    const Eigen::Vector3d centre(g.pivot_start(0), wall - (l1 * cb + l2 * sb), w.spec().table_z + l1 * sb + l2 * cb);
     const Eigen::Matrix3d Rx = skills::rotation_rpy(beta, 0.0, 0.0);
     const Eigen::Vector3d grip = centre + Rx * Eigen::Vector3d(0.0, 0.0, l2 - pad_half_size(w.spec())(2));
     const Eigen::Matrix3d R = Rx * skills::rotation_rpy(0.0, 0.0, closing_yaw(0.0, near.yaw));
