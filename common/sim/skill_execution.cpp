@@ -37,6 +37,17 @@ skills::Pose6 centre_rest(const SimWorld& w) {
   return p;
 }
 
+// A planar trial start: the goal at the table's centre, the object placed at planar state s(0..2)
+// in that goal's frame, resting flat. Returns the object's pose.
+skills::Pose6 stage_planar(SimWorld& w, const Eigen::VectorXd& s, SegmentGoal& goal) {
+  skills::Pose6 o = centre_rest(w);
+  goal.planar << o(0), o(1), o(5);
+  const Eigen::Vector3d B = skills::se2_from_frame(s.head<3>(), goal.planar);
+  o(0) = B(0), o(1) = B(1), o(5) = B(2);
+  w.set_object_pose(o);
+  return o;
+}
+
 // Width of the object box across world direction phi (horizontal), m.
 double width_across(const SimWorld& w, const skills::Pose6& p, double phi) {
   const Eigen::Vector3d d = skills::rotation_rpy(p(3), p(4), p(5)).transpose() * Eigen::Vector3d(std::cos(phi), std::sin(phi), 0.0);
@@ -106,18 +117,10 @@ class PusherFaceExecution final : public SkillExecution {
     return cmd;
   }
 
-  struct Contact {
-    double gap = 0.0, p_y = 0.0;
-    int face = 0;
-  };
   std::optional<Stage> stage(SimWorld& w, const Eigen::VectorXd& s, bool) const override {
     Stage st;
-    const skills::Pose6 rest = centre_rest(w);
-    st.goal.planar << rest(0), rest(1), rest(5);
-    const Eigen::Vector3d B = skills::se2_from_frame(s.head<3>(), st.goal.planar);
-    skills::Pose6 o = rest;
-    o << B(0), B(1), rest(2), 0.0, 0.0, B(2);
-    w.set_object_pose(o);
+    const skills::Pose6 o = stage_planar(w, s, st.goal);
+    const Eigen::Vector3d B(o(0), o(1), o(5));
     const int f = std::clamp(static_cast<int>(std::lround(s(5))), 0, 3);
     const double phi = B(2) + f * kHalfPi;
     const Eigen::Vector2d n(std::cos(phi), std::sin(phi)), t(-std::sin(phi), std::cos(phi));
@@ -131,6 +134,10 @@ class PusherFaceExecution final : public SkillExecution {
   }
 
  private:
+  struct Contact {
+    double gap = 0.0, p_y = 0.0;
+    int face = 0;
+  };
   static double half_depth(const SimWorld& w, int f) { return 0.5 * w.spec().object_size(f % 2 == 0 ? 0 : 1); }
   static double half_width(const SimWorld& w, int f) { return 0.5 * w.spec().object_size(f % 2 == 0 ? 1 : 0); }
   // The pusher (grasp point) in the frame of the face it is most behind.
@@ -202,12 +209,7 @@ class BodyTwistExecution final : public SkillExecution {
 
   std::optional<Stage> stage(SimWorld& w, const Eigen::VectorXd& s, bool) const override {
     Stage st;
-    const skills::Pose6 rest = centre_rest(w);
-    st.goal.planar << rest(0), rest(1), rest(5);
-    const Eigen::Vector3d B = skills::se2_from_frame(s.head<3>(), st.goal.planar);
-    skills::Pose6 o = rest;
-    o(0) = B(0), o(1) = B(1), o(5) = B(2);
-    w.set_object_pose(o);
+    const skills::Pose6 o = stage_planar(w, s, st.goal);
     Observation obs;
     obs.object = o;
     const HandPose h = contact(w, obs, st.goal);
