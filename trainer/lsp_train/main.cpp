@@ -113,8 +113,24 @@ int run_train(const std::vector<std::string>& requested, const fs::path& store, 
   return g_interrupted ? 130 : 0;
 }
 
+// The failed starts as CSV: one row per start, its state and its final state, columns named by the
+// skill's state axes.
+void write_failures(const fs::path& file, const skills::Skill& skill, const trainer::EvalResult& r) {
+  std::ofstream f(file);
+  if (!f) throw InputError("--failures: cannot write '" + file.string() + "'");
+  const tt::Grid& g = skill.state_grid();
+  for (int k = 0; k < g.dims(); ++k) f << "start_" << g.axis(k).name() << ",";
+  for (int k = 0; k < g.dims(); ++k) f << "final_" << g.axis(k).name() << (k + 1 < g.dims() ? "," : "\n");
+  f.precision(17);
+  for (Eigen::Index p = 0; p < r.failed_starts.rows(); ++p) {
+    for (int k = 0; k < g.dims(); ++k) f << r.failed_starts(p, k) << ",";
+    for (int k = 0; k < g.dims(); ++k) f << r.failed_finals(p, k) << (k + 1 < g.dims() ? "," : "\n");
+  }
+  if (!f.flush()) throw InputError("--failures: writing '" + file.string() + "' failed");
+}
+
 int run_eval(const std::string& skill, const fs::path& store, std::optional<int> starts, std::optional<int> pairs, std::optional<std::uint64_t> seed,
-             std::optional<int> horizon, std::optional<double> fraction, const std::string& format, int threads) {
+             std::optional<int> horizon, std::optional<double> fraction, const std::string& format, int threads, const std::string& failures) {
   check_skill(skill, false);
   set_threads(threads);
   if (format != "text" && format != "json") throw InputError("--format = '" + format + "' is not allowed; allowed: text, json");
@@ -141,6 +157,7 @@ int run_eval(const std::string& skill, const fs::path& store, std::optional<int>
   if (horizon) cfg.rollout.steps = *horizon;
   if (fraction) cfg.start_fraction = cfg.pair_fraction = *fraction;
   const trainer::EvalResult r = trainer::evaluate(*m.skill, m.policy_function(), m.value, cfg);
+  if (!failures.empty()) write_failures(failures, *m.skill, r);
   const nlohmann::json metrics = m.metadata.value("metrics", nlohmann::json::object());
   const double train_seconds = metrics.value("train_seconds", 0.0);
   if (format == "json") {
@@ -317,6 +334,8 @@ int main(int argc, char** argv) {
   eval->add_option("--start-fraction", fraction,
                    "Draw starts and pairs from the centred fraction of every continuous state axis; (0, 1] (default: the stored one, 1 = the whole domain)");
   eval->add_option("--format", format, "Output: text or json")->capture_default_str();
+  std::string failures;
+  eval->add_option("--failures", failures, "Write the starts that failed and their final states to this CSV file (state axes in their units)");
   eval->add_option("--threads", threads, "OpenMP threads; 0 = all cores; [0, 1024]")->capture_default_str();
   bool physics = false;
   fs::path domains_dir = "models/domains";
@@ -379,7 +398,7 @@ int main(int argc, char** argv) {
       return run_train(train_names, store, req, threads);
     }
     if (*eval && physics) return run_physics_eval(skill, store, domains_dir, physics_domain, starts, seed, horizon, fraction, format, threads);
-    if (*eval) return run_eval(skill, store, starts, pairs, seed, horizon, fraction, format, threads);
+    if (*eval) return run_eval(skill, store, starts, pairs, seed, horizon, fraction, format, threads, failures);
     if (*evaluate) {
       reeval.steps = reeval_steps;
       reeval.tolerance = reeval_tolerance;

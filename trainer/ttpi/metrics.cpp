@@ -88,6 +88,14 @@ EvalResult evaluate(const skills::Skill& skill, const policy::PolicyFunction& po
     const policy::RolloutResult r = policy::rollout(skill, policy, starts, c.rollout);
     out.success_rate = r.success_rate();
     out.mean_return = r.discounted_return.mean();
+    const Eigen::Index failed = r.success.size() - r.success.count();
+    out.failed_starts.resize(failed, starts.cols());
+    out.failed_finals.resize(failed, starts.cols());
+    for (Eigen::Index p = 0, j = 0; p < r.success.size(); ++p)
+      if (!r.success(p)) {
+        out.failed_starts.row(j) = starts.row(p);
+        out.failed_finals.row(j++) = r.final_state.row(p);
+      }
   }
   if (c.pairs > 0) {
     const policy::RolloutResult r = policy::rollout(skill, policy, pair_states, c.rollout);

@@ -47,6 +47,8 @@ struct EvalResult {
   int pairs = 0;
   /// Mean discounted return over the starts, reward units.
   double mean_return = 0.0;
+  /// The starts whose final state failed the success test and those final states (rows match).
+  tt::PointBatch failed_starts, failed_finals;
   /// Wall time, s.
   double seconds = 0.0;
 };
