@@ -42,6 +42,8 @@ struct TrainingEntry {
   std::optional<double> value_round;
   std::optional<int> value_rank;
   std::optional<int> stop_patience;
+  /// Start V from the value of resting forever instead of 0 (TtpiConfig::rest_start).
+  bool rest_start = false;
   /// Extra skill overrides merged over the node counts (format of Skill::parameters()).
   nlohmann::json skill_overrides = nlohmann::json::object();
 };

@@ -2,6 +2,7 @@
 // tabular MDP on the grid is exactly the one TTPI approximates).
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -18,8 +19,9 @@ struct Dp {
   tt::PointBatch states, actions;
 };
 
-// `backups` exact Bellman optimality backups from V = 0 on the grid, then the greedy policy.
-Dp value_iteration(const test::IntegratorSkill& s, int backups) {
+// `backups` exact Bellman optimality backups from V = 0 (or, with rest, from max_a r(s, a) / (1 -
+// gamma)) on the grid, then the greedy policy.
+Dp value_iteration(const test::IntegratorSkill& s, int backups, bool rest = false) {
   const tt::Grid& sg = s.state_grid();
   const tt::Grid& ag = s.action_grid();
   const int n = sg.axis(0).size(), ns = n * n, na = 9;
@@ -44,6 +46,8 @@ Dp value_iteration(const test::IntegratorSkill& s, int backups) {
     }
   }
   dp.value.assign(ns, 0.0);
+  if (rest)
+    for (int i = 0; i < ns; ++i) dp.value[i] = *std::max_element(rew.begin() + i * na, rew.begin() + (i + 1) * na) / (1.0 - s.gamma());
   dp.best.assign(ns, 0);
   auto greedy = [&](const std::vector<double>& v, int i, int* arg) {
     double q_best = -1e300;
@@ -113,6 +117,44 @@ TEST_CASE("TTPI value and policy match exact value iteration on a grid integrato
     differ_from_converged += n_backups.best[i] != converged.best[i];
   }
   CHECK(differ_from_converged == 0);
+}
+
+TEST_CASE("TTPI from the value of resting forever is value iteration from that start, between it and V*", "[ttpi]") {
+  const double gamma = 0.8;
+  const int iterations = 12;
+  const test::IntegratorSkill skill(11, gamma);
+  trainer::TtpiConfig c;
+  c.iterations = iterations;
+  c.rest_start = true;
+  c.value_cross.eps = 1e-10;
+  c.advantage_cross.eps = 1e-10;
+  c.value_round = 0.0;
+  c.advantage_round = 0.0;
+  c.policy.top_k = 9;
+  c.policy.refine = false;
+  c.validation_starts = 0;
+  c.seed = 5;
+  const trainer::TtpiResult res = trainer::train_ttpi(skill, c);
+  // Each iteration's policy is greedy for the V it was built from, and V_0 is the resting value, so
+  // V_N = T^N V_0 up to the cross error (as in the test above, eps max|V| / (1 - gamma)). Standing
+  // still (zero velocity, no action cost) is a policy, so V_0 <= V* and T^N V_0 rises monotonically
+  // to V*: V_0 <= V_N <= V*, each within the cross error.
+  const Dp from_rest = value_iteration(skill, iterations, true);
+  const Dp rest = value_iteration(skill, 0, true);
+  const Dp converged = value_iteration(skill, 400);
+  const Eigen::VectorXd v_tt = res.value.eval(skill.state_grid(), from_rest.states);
+  double v_max = 0.0;
+  for (double v : rest.value) v_max = std::max(v_max, std::abs(v));
+  const double cross_tol = 1e-10 * v_max / (1.0 - gamma) + 1e-12 * v_max;
+  int strictly_above_rest = 0;
+  for (Eigen::Index i = 0; i < v_tt.size(); ++i) {
+    CHECK(v_tt(i) == Approx(from_rest.value[i]).margin(cross_tol));
+    CHECK(v_tt(i) >= rest.value[i] - cross_tol);
+    CHECK(v_tt(i) <= converged.value[i] + cross_tol);
+    strictly_above_rest += v_tt(i) > rest.value[i] + 1e-6;
+  }
+  // Away from the goal moving pays, so value iteration improved on resting there.
+  CHECK(strictly_above_rest > 0);
 }
 
 TEST_CASE("TTPI with converged policy evaluation reaches the optimal value V* of the grid integrator", "[ttpi]") {

@@ -296,8 +296,9 @@ int main(int argc, char** argv) {
   int threads = 0;
   std::optional<int> iterations, rmax, nodes, backups, top_k, starts, pairs;
   std::optional<int> horizon;
-  std::optional<int> evaluation_steps, final_backups, final_steps;
-  std::optional<double> eps, fraction, evaluation_tolerance;
+  std::optional<int> evaluation_steps, final_backups, final_steps, patience;
+  std::optional<bool> rest_start;
+  std::optional<double> eps, fraction, evaluation_tolerance, value_round;
   std::optional<std::uint64_t> seed;
 
   auto* train = app.add_subcommand("train", "Train SKILL... (push, pivot, pull, pick, place) or all of them, in order; writes STORE/SKILL.h5 "
@@ -318,6 +319,12 @@ int main(int argc, char** argv) {
   train->add_option("--evaluation-tolerance", evaluation_tolerance,
                     "Stop a policy evaluation once the bound on |V - V^pi| is at most this fraction of V's range (0 = always the most "
                     "backups), overrides the profile; [0, 1)");
+  train->add_option("--patience", patience,
+                    "Stop after this many iterations without a new best validation success (0 = never), overrides the profile; [0, 100000]");
+  train->add_option("--rest-start", rest_start,
+                    "true: start V from the value of resting forever, max_a r(s, a) / (1 - gamma); false: from 0 (the reference TTPI); "
+                    "overrides the profile");
+  train->add_option("--value-round", value_round, "Relative SVD rounding of V after each cross (Frobenius), overrides the profile; [0, 1)");
   train->add_option("--final-backups", final_backups,
                     "Most backups of the final evaluation of the kept policy (0 = none), overrides the profile; [0, 100000]");
   train->add_option("--final-steps", final_steps, "Policy steps of one final-evaluation backup, overrides the profile; [1, 10000]");
@@ -393,6 +400,9 @@ int main(int argc, char** argv) {
       req.evaluation_steps = evaluation_steps;
       req.evaluation_tolerance = evaluation_tolerance;
       req.final_backups = final_backups;
+      req.value_round = value_round;
+      req.patience = patience;
+      req.rest_start = rest_start;
       req.final_steps = final_steps;
       req.top_k = top_k;
       return run_train(train_names, store, req, threads);

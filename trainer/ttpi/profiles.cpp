@@ -59,6 +59,7 @@ TrainingProfile make_profile(const std::string& profile, const std::string& skil
   if (s.value_round) t.value_round = *s.value_round;
   if (s.value_rank) t.value_rank = *s.value_rank;
   if (s.stop_patience) t.stop_patience = *s.stop_patience;
+  t.rest_start = s.rest_start;
   t.validation_starts = s.validation_starts;
   t.validation_rollout.steps = s.horizon;
   p.eval.starts = s.eval_starts;

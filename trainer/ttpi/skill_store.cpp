@@ -77,6 +77,15 @@ TrainingProfile resolve_profile(const std::string& skill, const TrainRequest& r)
     p.ttpi.evaluation_tolerance = *r.evaluation_tolerance;
     check_field(ttpi_fields(), "evaluation_tolerance", p.ttpi, "--evaluation-tolerance");
   }
+  if (r.patience) {
+    p.ttpi.stop_patience = *r.patience;
+    check_field(ttpi_fields(), "stop_patience", p.ttpi, "--patience");
+  }
+  if (r.rest_start) p.ttpi.rest_start = *r.rest_start;
+  if (r.value_round) {
+    p.ttpi.value_round = *r.value_round;
+    check_field(ttpi_fields(), "value_round", p.ttpi, "--value-round");
+  }
   if (r.final_backups) {
     p.ttpi.final_evaluation_backups = *r.final_backups;
     check_field(ttpi_fields(), "final_evaluation_backups", p.ttpi, "--final-backups");

@@ -41,6 +41,12 @@ struct TrainRequest {
   std::optional<int> evaluation_steps;
   /// Error-bound tolerance of the policy evaluation, fraction of V's range; [0, 1).
   std::optional<double> evaluation_tolerance;
+  /// Iterations without a new best validation success before training stops (0 = never); [0, 100000].
+  std::optional<int> patience;
+  /// Start V from the value of resting forever instead of 0 (TtpiConfig::rest_start).
+  std::optional<bool> rest_start;
+  /// Relative SVD rounding of V after each cross; [0, 1).
+  std::optional<double> value_round;
   /// Most backups of the final evaluation of the kept policy (0 = none); [0, 100000].
   std::optional<int> final_backups;
   /// Policy steps of one final-evaluation backup; [1, 10000].

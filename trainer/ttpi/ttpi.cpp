@@ -45,6 +45,7 @@ const std::vector<ConfigField<TtpiConfig>>& ttpi_fields() {
       F::integer("value_rank", &C::value_rank, 0, 100000),
       F::number("advantage_round", &C::advantage_round, 0.0, 1.0, false, true),
       F::boolean("warm_start", &C::warm_start),
+      F::boolean("rest_start", &C::rest_start),
       F::integer("validation_starts", &C::validation_starts, 0, 1e6),
       F::number("validation_fraction", &C::validation_fraction, 0.0, 1.0, true),
       F::boolean("keep_best", &C::keep_best),
@@ -117,15 +118,48 @@ TtpiResult train_ttpi(const skills::Skill& skill, const TtpiConfig& c, const Ite
     it0.advantage = rc.stats;
   }
   res.value = tt::TensorTrain::constant(sg.sizes(), 0.0);
+  if (c.rest_start && gamma < 1.0) {
+    // Every action node at every state the cross asks for, in chunks of states (pick: 729 actions).
+    int na = 1;
+    for (int n : ag.sizes()) na *= n;
+    tt::IndexBatch all_actions(na, da);
+    for (int j = 0, rem; j < na; ++j) {
+      rem = j;
+      for (int k = da - 1; k >= 0; --k) all_actions(j, k) = rem % ag.axis(k).size(), rem /= ag.axis(k).size();
+    }
+    const tt::PointBatch actions = ag.values(all_actions);
+    auto rest_box = [&](const tt::IndexBatch& idx, Eigen::Ref<Eigen::VectorXd> out) {
+      const tt::PointBatch x = sg.values(idx);
+      const Eigen::Index chunk = std::max<Eigen::Index>(1, 65536 / na);
+      for (Eigen::Index p0 = 0; p0 < x.rows(); p0 += chunk) {
+        const Eigen::Index m = std::min<Eigen::Index>(chunk, x.rows() - p0);
+        tt::PointBatch xs(m * na, ds), us(m * na, da);
+        for (Eigen::Index p = 0; p < m; ++p) {
+          xs.middleRows(p * na, na) = x.row(p0 + p).replicate(na, 1);
+          us.middleRows(p * na, na) = actions;
+        }
+        Eigen::VectorXd r(m * na);
+        skill.reward(xs, us, r);
+        for (Eigen::Index p = 0; p < m; ++p) out(p0 + p) = r.segment(p * na, na).maxCoeff() / (1.0 - gamma);
+      }
+    };
+    tt::CrossOptions o = c.value_cross;
+    o.seed = derive_seed(c.seed, 0, 3);
+    o.parallel_black_box = true;
+    tt::CrossResult rv = tt::cross(sg.sizes(), rest_box, o);
+    if (c.value_round > 0.0 || c.value_rank > 0) rv.tt.round(c.value_round, c.value_rank > 0 ? c.value_rank : std::numeric_limits<int>::max());
+    it0.value = rv.stats;
+    res.value = std::move(rv.tt);
+  }
   res.policy_value = res.value;
   res.policy = policy::TtPolicy::from_advantage(res.advantage, sg, ag, c.policy);
   it0.value_error_bound = it0.bellman_residual = std::numeric_limits<double>::quiet_NaN();
   it0.validation_success = validate_policy();
   it0.seconds = since(t0);
   res.history.push_back(it0);
-  spdlog::info("{} ttpi it 0/{}: reward cross rank {} ({} evals, {:.2f} s), scale {:.4g}; validation success {:.3f} ({:.1f} s)",
+  spdlog::info("{} ttpi it 0/{}: reward cross rank {} ({} evals, {:.2f} s), scale {:.4g}; V_0 rank {} ({}); validation success {:.3f} ({:.1f} s)",
                skill.name(), c.iterations, max_rank(it0.advantage.ranks), it0.advantage.evaluations, it0.advantage.seconds,
-               res.reward_scale, it0.validation_success, it0.seconds);
+               res.reward_scale, res.value.max_rank(), c.rest_start ? "resting forever" : "zero", it0.validation_success, it0.seconds);
   const double inv_scale = 1.0 / res.reward_scale;
   bool keep_going = !callback || callback(it0, res);
 

@@ -60,6 +60,13 @@ struct TtpiConfig {
   double advantage_round = 1e-3;
   /// Start each cross from the pivots of the previous cross of the same tensor (V from V, A from A).
   bool warm_start = true;
+  /// Start from V_0(s) = max_a r(s, a) / (1 - gamma), the value of holding the best immediate reward
+  /// forever, instead of V_0 = 0 (the reference's start, the default). Why: with one backup per
+  /// iteration V_k is the k-step return plus gamma^k V_0, and V_0 = 0 charges nothing for where the
+  /// k steps end. For the library's skills the best reward is that of standing still (zero velocity
+  /// keeps the state, no action cost), a feasible policy, so V_0 <= V* and value iteration rises
+  /// from it to V*. Ignored when gamma = 1; the profiles say where it is used.
+  bool rest_start = false;
   /// Top-k beam width and shift margin of the policy.
   policy::TtPolicyConfig policy{};
   /// Starts of the per-iteration validation rollouts (0 = no validation); [0, 1e6].
