@@ -36,7 +36,7 @@ if ((trained)); then
   echo "all ${#skills[@]} models present and loadable; not training (delete $store/*.h5 to retrain)"
 else
   mkdir -p "$store"
-  echo "training the quick library (each skill logs its iterations with an ETA; about 2 min on 2 cores)"
+  echo "training the quick library (each skill logs its iterations with an ETA; about 3 min on 2 cores)"
   "$train" train all --store "$store" --profile quick
 fi
 "$train" list --store "$store"
