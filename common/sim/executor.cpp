@@ -158,13 +158,18 @@ bool Executor::transfer(const HandPose& target, double opening, bool grasp) {
   // not carry (the object, the hook, the table) by the clearance; never below either end of the move.
   const bool holds_object = opening < 0 && !closed && world_.pads_touch_object();
   const bool holds_hook = opening < 0 && !closed && world_.pads_touch_hook();
-  double below = 0.0;  // how far the carried body reaches below the hand
-  if (holds_object) below = std::max(below, now.position(2) - world_.object_z_extent()(0));
-  if (holds_hook) below = std::max(below, now.position(2) - world_.hook_z_extent()(0));
   double obstacle = sp.table_z;
   if (!holds_object) obstacle = std::max(obstacle, world_.object_z_extent()(1));
   if (sp.has_tool && !holds_hook) obstacle = std::max(obstacle, world_.hook_z_extent()(1));
-  double safe = std::max({now.position(2), target.position(2), obstacle + ph.clearance_m + below});
+  // How far the carried body reaches below the hand, as it hangs now.
+  const auto safe_height = [&] {
+    const double z = world_.hand().position(2);
+    double below = 0.0;
+    if (holds_object) below = std::max(below, z - world_.object_z_extent()(0));
+    if (holds_hook) below = std::max(below, z - world_.hook_z_extent()(0));
+    return std::max({now.position(2), target.position(2), obstacle + ph.clearance_m + below});
+  };
+  double safe = safe_height();
   HandPose up = now;
   if (closed && world_.pads_touch_object()) {
     // Back off the face first: lifting a pad pressed on it would drag the face up by friction.
@@ -177,6 +182,13 @@ bool Executor::transfer(const HandPose& target, double opening, bool grasp) {
   }
   up.position(2) = safe;
   if (!move_straight(up, ph.transfer_speed)) return false;
+  // A body held near one end (the hook by its handle) droops in the pads once the table no longer
+  // carries its far end: lifted, it may hang lower than it lay. Rise until it clears (bounded).
+  for (int k = 0; k < 3 && safe_height() > safe + 1e-3; ++k) {
+    safe = safe_height();
+    up.position(2) = safe;
+    if (!move_straight(up, ph.transfer_speed)) return false;
+  }
   if (opening >= 0) world_.command_gripper(opening);
   HandPose over = target;
   over.position(2) = safe;

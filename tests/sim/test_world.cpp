@@ -277,3 +277,34 @@ TEST_CASE("pull grips across the axis parallel to the wall when its goal is at t
   CHECK(c.opening == s.physics.finger_open_m);
   CHECK((c.target.position.head<2>() - o.head<2>()).norm() <= 1e-12);
 }
+
+TEST_CASE("a hook carried by its handle's end clears a block it passes over, drooping in the pads", "[sim]") {
+  // Held near one end, the hook swings down in the pads once the table no longer carries its far
+  // end; the transfer must clear the block by what hangs below the hand then, not as it lay.
+  sim::SceneSpec s;
+  s.name = "hook";
+  s.object_size = {0.05, 0.05, 0.05};
+  s.physics.object_mass_kg = 0.1;
+  s.has_tool = true;
+  s.table_x_lo = 0.1, s.table_x_hi = 1.1, s.table_y_lo = -0.5, s.table_y_hi = 0.5;
+  // Heavy enough that its weight's torque about the grasp (about 0.3 kg x 9.81 x 0.23 m = 0.7 N m)
+  // exceeds what the pads' torsional friction holds (2 x 0.01 mu_f x 30 N = 0.5 N m): it droops.
+  s.physics.hook_mass_kg = 0.3;
+  sim::SimWorld w(s);
+  const Eigen::Vector3d hook(0.3, -0.2, 0.0);  // corner; the handle runs along +x to x = 0.7
+  w.set_tool_pose(hook);
+  skills::Pose6 block;
+  block << 0.35, 0.0, 0.025, 0.0, 0.0, 0.0;  // where the hook's corner and bar pass
+  w.set_object_pose(block);
+  sim::HandPose hand;
+  hand.position << hook(0) + s.hook_handle - 0.01, hook(1), s.table_z + s.hook_height;
+  w.set_hand(hand, 0.5 * s.hook_thickness);
+  sim::Executor ex(w, sim::Perturbation{});
+  REQUIRE(ex.grip(0.0, 0.4));
+  REQUIRE(w.pads_touch_hook());
+  sim::HandPose there = hand;
+  there.position(1) += 0.4;
+  REQUIRE(ex.transfer(there, -1.0, false));
+  // Untouched: the block where it was, up to the contact softness (solimp width 1 mm).
+  CHECK((w.object_pose().head<3>() - block.head<3>()).norm() <= 1e-3);
+}
