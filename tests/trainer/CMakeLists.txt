@@ -2,7 +2,7 @@ lsp_add_test(test_ttpi SOURCES test_ttpi.cpp test_policy_evaluation.cpp test_ski
 lsp_add_test(test_values SOURCES test_values.cpp ${PROJECT_SOURCE_DIR}/trainer/bench/lattice_dp.cpp LIBS lsp_ttpi)
 
 lsp_add_test(test_lsp_train SOURCES test_lsp_train.cpp LIBS lsp_ttpi)
-target_compile_definitions(test_lsp_train PRIVATE LSP_TRAIN_BINARY="$<TARGET_FILE:lsp-train>")
+target_compile_definitions(test_lsp_train PRIVATE LSP_TRAIN_BINARY="$<TARGET_FILE:lsp-train>" LSP_DOMAINS_DIR="${PROJECT_SOURCE_DIR}/models/domains")
 add_dependencies(test_lsp_train lsp-train)
 
 if(TARGET lsp_rl)

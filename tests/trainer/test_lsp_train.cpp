@@ -60,6 +60,8 @@ TEST_CASE("lsp-train exits 2 with a one-line message on bad input", "[lsp-train]
       {"evaluate push --steps 0" + store, "--steps: 0 is outside [1, 10000]"},
       {"evaluate push --tolerance 1" + store, "--tolerance: 1 is outside (0, 1)"},
       {"evaluate shove" + store, "unknown skill 'shove'"},
+      {"eval pivot --physics --failures f.csv" + store, "--failures is not used with --physics"},
+      {"eval pivot --physics --starts 0" + store, "--starts = 0"},
   };
   for (const auto& c : cases) {
     INFO(c.args);
@@ -97,6 +99,20 @@ TEST_CASE("lsp-train trains, evaluates, lists and shows a tiny pivot model", "[l
     INFO(json);
     CHECK(json.find(key) != std::string::npos);
   }
+  // The same policy alone in MuJoCo, in the first domain running pivot (NPM, with its wall).
+  const auto phys = dir.path() / "physics.json";
+  const std::string pcmd = std::string(LSP_TRAIN_BINARY) + " eval pivot --physics --starts 3 --format json --domains " LSP_DOMAINS_DIR + store +
+                           " >" + phys.string() + " 2>/dev/null";
+  REQUIRE(std::system(pcmd.c_str()) == 0);
+  std::ifstream pf(phys);
+  const std::string pj((std::istreambuf_iterator<char>(pf)), std::istreambuf_iterator<char>());
+  for (const char* key : {"\"domain\":\"npm\"", "\"staged\":3", "\"physics_success\"", "\"analytic_success\"", "\"ends\""}) {
+    INFO(pj);
+    CHECK(pj.find(key) != std::string::npos);
+  }
+  const Run nowhere = run("eval pivot --physics --domain nowhere --domains " LSP_DOMAINS_DIR + store, dir.path());
+  CHECK(nowhere.code == 2);
+  CHECK(nowhere.err.find("--domain") != std::string::npos);
   CHECK(run("info pivot" + store, dir.path()).code == 0);
   CHECK(run("list" + store, dir.path()).code == 0);
   // A new evaluation of the stored policy rewrites the model, saying so in its metadata.

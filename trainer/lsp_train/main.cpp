@@ -407,6 +407,7 @@ int main(int argc, char** argv) {
       req.top_k = top_k;
       return run_train(train_names, store, req, threads);
     }
+    if (*eval && physics && !failures.empty()) throw InputError("--failures is not used with --physics (it lists analytic rollouts' failures)");
     if (*eval && physics) return run_physics_eval(skill, store, domains_dir, physics_domain, starts, seed, horizon, fraction, format, threads);
     if (*eval) return run_eval(skill, store, starts, pairs, seed, horizon, fraction, format, threads, failures);
     if (*evaluate) {
