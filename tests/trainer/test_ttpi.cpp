@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include "tests/policy/integrator_skill.hpp"
@@ -67,13 +68,9 @@ Dp value_iteration(const test::IntegratorSkill& s, int backups, bool rest = fals
   return dp;
 }
 
-}  // namespace
-
-TEST_CASE("TTPI value and policy match exact value iteration on a grid integrator", "[ttpi]") {
-  const double gamma = 0.8;
-  const int iterations = 30;
-  const test::IntegratorSkill skill(11, gamma);
-
+// Crosses at 1e-10 without rounding, every action in the beam, the TT argmax itself (no lookahead),
+// no validation: TTPI as exact as the tests' error bounds assume.
+trainer::TtpiConfig exact_config(int iterations, std::uint64_t seed) {
   trainer::TtpiConfig c;
   c.iterations = iterations;
   c.value_cross.eps = 1e-10;
@@ -81,9 +78,20 @@ TEST_CASE("TTPI value and policy match exact value iteration on a grid integrato
   c.value_round = 0.0;
   c.advantage_round = 0.0;
   c.policy.top_k = 9;  // every action multi-index: the argmax over actions is exact
-  c.policy.refine = false;  // the TT argmax itself, no lookahead
+  c.policy.refine = false;
   c.validation_starts = 0;
-  c.seed = 5;
+  c.seed = seed;
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("TTPI value and policy match exact value iteration on a grid integrator", "[ttpi]") {
+  const double gamma = 0.8;
+  const int iterations = 30;
+  const test::IntegratorSkill skill(11, gamma);
+
+  const trainer::TtpiConfig c = exact_config(iterations, 5);
   const trainer::TtpiResult res = trainer::train_ttpi(skill, c);
   REQUIRE(res.iterations == iterations);
   REQUIRE(res.history.size() == static_cast<std::size_t>(iterations + 1));
@@ -123,17 +131,8 @@ TEST_CASE("TTPI from the value of resting forever is value iteration from that s
   const double gamma = 0.8;
   const int iterations = 12;
   const test::IntegratorSkill skill(11, gamma);
-  trainer::TtpiConfig c;
-  c.iterations = iterations;
+  trainer::TtpiConfig c = exact_config(iterations, 5);
   c.rest_start = true;
-  c.value_cross.eps = 1e-10;
-  c.advantage_cross.eps = 1e-10;
-  c.value_round = 0.0;
-  c.advantage_round = 0.0;
-  c.policy.top_k = 9;
-  c.policy.refine = false;
-  c.validation_starts = 0;
-  c.seed = 5;
   const trainer::TtpiResult res = trainer::train_ttpi(skill, c);
   // Each iteration's policy is greedy for the V it was built from, and V_0 is the resting value, so
   // V_N = T^N V_0 up to the cross error (as in the test above, eps max|V| / (1 - gamma)). Standing
@@ -160,19 +159,10 @@ TEST_CASE("TTPI from the value of resting forever is value iteration from that s
 TEST_CASE("TTPI with converged policy evaluation reaches the optimal value V* of the grid integrator", "[ttpi]") {
   const double gamma = 0.9;
   const test::IntegratorSkill skill(11, gamma);
-  trainer::TtpiConfig c;
-  c.iterations = 8;
+  trainer::TtpiConfig c = exact_config(8, 3);
   c.value_backups = 200;
   c.evaluation_steps = 8;
   c.evaluation_tolerance = 1e-8;
-  c.value_cross.eps = 1e-10;
-  c.advantage_cross.eps = 1e-10;
-  c.value_round = 0.0;
-  c.advantage_round = 0.0;
-  c.policy.top_k = 9;
-  c.policy.refine = false;
-  c.validation_starts = 0;
-  c.seed = 3;
   const trainer::TtpiResult res = trainer::train_ttpi(skill, c);
   // Every iteration stopped on its bound, in far fewer backups than one-step backups would need
   // (gamma^8 = 0.43 per backup: ~30 backups from V = 0 to 1e-8, then fewer from the warm start).
