@@ -33,6 +33,15 @@ std::uint64_t derive_seed(std::uint64_t seed, int step, int stream) {
   return mix(mix(seed) ^ (static_cast<std::uint64_t>(step) << 8) ^ static_cast<std::uint64_t>(stream));
 }
 
+tt::IndexBatch random_nodes(const tt::Grid& grid, int n, std::mt19937_64& rng) {
+  tt::IndexBatch idx(n, grid.dims());
+  for (int j = 0; j < grid.dims(); ++j) {
+    std::uniform_int_distribution<int> node(0, grid.axis(j).size() - 1);
+    for (int p = 0; p < n; ++p) idx(p, j) = node(rng);
+  }
+  return idx;
+}
+
 PolicyEvaluation::PolicyEvaluation(const skills::Skill& skill, tt::IndexBatch held) : skill_(skill), held_(std::move(held)) {
   const std::vector<int> sizes = skill.state_grid().sizes();
   if (held_.rows() < 1 || held_.cols() != static_cast<Eigen::Index>(sizes.size()))
@@ -125,7 +134,8 @@ tt::TensorTrain PolicyEvaluation::run(const policy::TtPolicy& policy, const poli
   std::vector<double> deltas;
   // Progress every 10 s, with an ETA from the bound's recent rate of decrease.
   auto last_log = t0;
-  auto log_progress = [&](int b, double bound, const EvaluationSettings& s, const std::vector<double>& d) {
+  auto log_progress = [&](int b, double bound) {
+    const std::vector<double>& d = deltas;
     const auto now = std::chrono::steady_clock::now();
     if (s.max_backups == 1 || now - last_log < std::chrono::seconds(10)) return;
     last_log = now;
@@ -172,7 +182,7 @@ tt::TensorTrain PolicyEvaluation::run(const policy::TtPolicy& policy, const poli
     spdlog::debug("{} evaluation {} backup {}: V rank {} ({} evals, err {:.2g}), error bound {:.3g} of the range {:.4g}", skill_.name(), label, b + 1,
                   v.max_rank(), cr.stats.evaluations, cr.stats.error_estimate, st.error_bound, range);
     if (s.tolerance > 0.0 && st.error_bound <= s.tolerance) break;
-    log_progress(b, st.error_bound, s, deltas);
+    log_progress(b, st.error_bound);
     // Without cross errors the change shrinks by gamma^k per backup; when it has not shrunk over
     // `window` backups (expected: a factor gamma^(k window) <= 0.82) it is the cross's noise,
     // which further backups do not remove.

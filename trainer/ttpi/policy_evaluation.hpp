@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <functional>
 #include <mutex>
+#include <random>
 #include <unordered_map>
 #include <vector>
 
@@ -47,6 +48,10 @@ struct EvaluationStats {
   double bellman_residual = 0.0;
   double seconds = 0.0;
 };
+
+/// n grid states (node indices, n x grid dims) drawn uniformly, axis by axis: the held-out states of
+/// an evaluation.
+tt::IndexBatch random_nodes(const tt::Grid& grid, int n, std::mt19937_64& rng);
 
 /// The seed of stream `stream` of step `step` from one user seed (splitmix64: decorrelated seeds for
 /// the many cross calls of a training).

@@ -37,12 +37,21 @@ nlohmann::json spaces(const tt::Grid& g) {
 
 nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 
-nlohmann::json final_evaluation_json(const IterationStats& f, int steps) {
-  return {{"backups", f.backups},
+nlohmann::json final_evaluation_json(int backups, int steps, double error_bound, double bellman_residual, double seconds) {
+  return {{"backups", backups},
           {"steps", steps},
-          {"value_error_bound", finite_or_null(f.value_error_bound)},
-          {"bellman_residual", finite_or_null(f.bellman_residual)},
-          {"seconds", f.seconds}};
+          {"value_error_bound", finite_or_null(error_bound)},
+          {"bellman_residual", finite_or_null(bellman_residual)},
+          {"seconds", seconds}};
+}
+
+// The stored metrics of an evaluation, into the model's "metrics" object.
+void write_metrics(const EvalResult& e, nlohmann::json& metrics) {
+  metrics["success_rate"] = e.success_rate;
+  metrics["value_prediction"] = e.value_prediction;
+  metrics["starts"] = e.starts;
+  metrics["pairs"] = e.pairs;
+  metrics["mean_return"] = e.mean_return;
 }
 
 nlohmann::json without_name(nlohmann::json p) {
@@ -121,6 +130,7 @@ store::Model make_store_model(const skills::Skill& skill, const TrainingProfile&
   store::Model m;
   m.skill = skill.name();
   const tt::Grid& sg = skill.state_grid();
+  const IterationStats& f = result.final_evaluation;
   m.tensors["value"] = {sg, result.value};
   m.tensors["policy_value"] = {sg, result.policy_value};
   m.tensors["advantage"] = {sg.concat(skill.action_grid()), result.policy.model()};
@@ -128,13 +138,7 @@ store::Model make_store_model(const skills::Skill& skill, const TrainingProfile&
                              {"iterations", result.iterations},
                              {"model_iteration", result.model_iteration},
                              {"stopped_early", result.stopped}};
-  if (eval) {
-    metrics["success_rate"] = eval->success_rate;
-    metrics["value_prediction"] = eval->value_prediction;
-    metrics["starts"] = eval->starts;
-    metrics["pairs"] = eval->pairs;
-    metrics["mean_return"] = eval->mean_return;
-  }
+  if (eval) write_metrics(*eval, metrics);
   if (result.model_iteration < static_cast<int>(result.history.size()) && std::isfinite(result.history[result.model_iteration].validation_success))
     metrics["validation_success_rate"] = result.history[result.model_iteration].validation_success;
   nlohmann::json history = nlohmann::json::array();
@@ -160,9 +164,7 @@ store::Model make_store_model(const skills::Skill& skill, const TrainingProfile&
                 {"evaluation", to_json(profile.eval)},
                 {"ranks", {{"value", result.value.ranks()}, {"advantage", result.advantage.ranks()}, {"policy_model", result.policy.model().ranks()}}},
                 {"metrics", metrics},
-                {"final_evaluation", final_evaluation_json(result.final_evaluation, profile.ttpi.final_evaluation_steps > 0
-                                                                                          ? profile.ttpi.final_evaluation_steps
-                                                                                          : profile.ttpi.evaluation_steps)},
+                {"final_evaluation", final_evaluation_json(f.backups, profile.ttpi.final_steps(), f.value_error_bound, f.bellman_residual, f.seconds)},
                 {"history", history},
                 {"seed", profile.ttpi.seed},
                 {"policy", {{"top_k", result.policy.config().top_k}, {"refine", result.policy.config().refine}}},
@@ -279,14 +281,9 @@ ReevaluateOutcome reevaluate_skill(const std::filesystem::path& dir, const std::
   const tt::Grid& sg = m.skill->state_grid();
   std::mt19937_64 rng(derive_seed(s.seed, 0, 98));
   const int points = training.value("residual_points", defaults.residual_points);
-  tt::IndexBatch held(points, sg.dims());
-  for (int j = 0; j < sg.dims(); ++j) {
-    std::uniform_int_distribution<int> node(0, sg.axis(j).size() - 1);
-    for (int p = 0; p < points; ++p) held(p, j) = node(rng);
-  }
   const policy::Lookahead look{m.skill.get(), &m.policy_value};
   const bool refine = model.metadata.value("policy", nlohmann::json::object()).value("refine", true);
-  PolicyEvaluation evaluation(*m.skill, held);
+  PolicyEvaluation evaluation(*m.skill, random_nodes(sg, points, rng));
   EvaluationStats es;
   spdlog::info("{}: evaluating the stored policy ({} steps per backup, at most {} backups, tolerance {:.3g} of V's range)", skill, s.steps,
                s.max_backups, s.tolerance);
@@ -306,18 +303,11 @@ ReevaluateOutcome reevaluate_skill(const std::filesystem::path& dir, const std::
 
   if (!model.tensors.count("policy_value")) model.tensors["policy_value"] = {sg, m.policy_value};
   model.tensors["value"] = {sg, v};
-  IterationStats f;
-  f.backups = es.backups, f.value_error_bound = es.error_bound, f.bellman_residual = es.bellman_residual, f.seconds = es.seconds;
-  nlohmann::json fe = final_evaluation_json(f, s.steps);
+  nlohmann::json fe = final_evaluation_json(es.backups, s.steps, es.error_bound, es.bellman_residual, es.seconds);
   fe["by"] = "lsp-train evaluate";
   model.metadata["final_evaluation"] = fe;
   model.metadata["ranks"]["value"] = v.ranks();
-  nlohmann::json& metrics = model.metadata["metrics"];
-  metrics["success_rate"] = out.eval.success_rate;
-  metrics["value_prediction"] = out.eval.value_prediction;
-  metrics["starts"] = out.eval.starts;
-  metrics["pairs"] = out.eval.pairs;
-  metrics["mean_return"] = out.eval.mean_return;
+  write_metrics(out.eval, model.metadata["metrics"]);
   store::remove_stale_temp_files(dir);
   store::save_model(out.file, model);
   return out;

@@ -93,12 +93,7 @@ TtpiResult train_ttpi(const skills::Skill& skill, const TtpiConfig& c, const Ite
   IterationStats it0;
   const auto t0 = Clock::now();
   // Held-out grid states of the residuals, the same in every iteration so that they compare.
-  tt::IndexBatch held(c.residual_points, ds);
-  for (int j = 0; j < ds; ++j) {
-    std::uniform_int_distribution<int> node(0, sg.axis(j).size() - 1);
-    for (int p = 0; p < c.residual_points; ++p) held(p, j) = node(rng);
-  }
-  PolicyEvaluation evaluation(skill, held);
+  PolicyEvaluation evaluation(skill, random_nodes(sg, c.residual_points, rng));
 
   // Iteration 0: A = reward TT normalised by its largest magnitude, V = 0 (reference TTPI start).
   {
@@ -266,7 +261,7 @@ TtpiResult train_ttpi(const skills::Skill& skill, const TtpiConfig& c, const Ite
   if (c.final_evaluation_backups > 0) {
     const auto t_final = Clock::now();
     res.final_evaluation.iteration = res.iterations + 1;
-    const int k_final = c.final_evaluation_steps > 0 ? c.final_evaluation_steps : c.evaluation_steps;
+    const int k_final = c.final_steps();
     res.value = evaluate(res.policy_value, res.value, c.final_evaluation_backups, k_final, res.iterations + 1, res.final_evaluation);
     res.final_evaluation.seconds = since(t_final);
     const IterationStats& f = res.final_evaluation;

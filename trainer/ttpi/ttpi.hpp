@@ -48,6 +48,8 @@ struct TtpiConfig {
   /// is kept: it is what the lookahead policy is consistent with (k-step V made the policy fail);
   /// [0, 10000].
   int final_evaluation_steps = 0;
+  /// The steps of one final-evaluation backup: final_evaluation_steps, or evaluation_steps when 0.
+  int final_steps() const { return final_evaluation_steps > 0 ? final_evaluation_steps : evaluation_steps; }
   /// TT-cross of V over the state grid (the seed field is ignored: every call derives its own from `seed`).
   tt::CrossOptions value_cross{};
   /// TT-cross of A (and of the reward at the start) over the state x action grid (seed ignored likewise).
