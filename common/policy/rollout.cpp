@@ -56,6 +56,8 @@ RolloutResult rollout(const skills::Skill& skill, const PolicyFunction& policy, 
       skill.success(x, ok);
       reached = ok;
       double discount = 1.0;
+      std::vector<Eigen::Index> still;  // this step's rows that keep moving (block-local positions)
+      still.reserve(moving.size());
       for (int t = 0; t < config.steps && !moving.empty(); ++t) {
         const Eigen::Index k = static_cast<Eigen::Index>(moving.size());
         policy(x, u);
@@ -67,8 +69,7 @@ RolloutResult rollout(const skills::Skill& skill, const PolicyFunction& policy, 
         skill.success(x_next, ok);
         const int left = config.steps - t - 1;  // steps after this one
         const double tail = left == 0 ? 0.0 : (gamma == 1.0 ? left : gamma * (1.0 - std::pow(gamma, left)) / (1.0 - gamma));
-        std::vector<Eigen::Index> still;
-        still.reserve(moving.size());
+        still.clear();
         for (Eigen::Index i = 0; i < k; ++i) {
           const Eigen::Index q = moving[static_cast<std::size_t>(i)];
           ret(q) += discount * r(i);

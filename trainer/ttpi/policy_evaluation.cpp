@@ -42,6 +42,10 @@ tt::IndexBatch random_nodes(const tt::Grid& grid, int n, std::mt19937_64& rng) {
   return idx;
 }
 
+void round_value(tt::TensorTrain& v, double rel_tol, int max_rank) {
+  if (rel_tol > 0.0 || max_rank > 0) v.round(rel_tol, max_rank > 0 ? max_rank : std::numeric_limits<int>::max());
+}
+
 PolicyEvaluation::PolicyEvaluation(const skills::Skill& skill, tt::IndexBatch held) : skill_(skill), held_(std::move(held)) {
   const std::vector<int> sizes = skill.state_grid().sizes();
   if (held_.rows() < 1 || held_.cols() != static_cast<Eigen::Index>(sizes.size()))
@@ -164,7 +168,7 @@ tt::TensorTrain PolicyEvaluation::run(const policy::TtPolicy& policy, const poli
     o.seed = derive_seed(s.seed, label, 10 + b);
     o.parallel_black_box = true;
     tt::CrossResult cr = tt::cross(sg.sizes(), bellman_box, o, (s.warm_start && have_pivots_) ? &pivots_ : nullptr);
-    if (s.value_round > 0.0 || s.value_rank > 0) cr.tt.round(s.value_round, s.value_rank > 0 ? s.value_rank : std::numeric_limits<int>::max());
+    round_value(cr.tt, s.value_round, s.value_rank);
     evaluations += cr.stats.evaluations;
     st.cross = cr.stats;
     pivots_ = std::move(cr.pivots);

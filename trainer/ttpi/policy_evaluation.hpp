@@ -53,6 +53,10 @@ struct EvaluationStats {
 /// an evaluation.
 tt::IndexBatch random_nodes(const tt::Grid& grid, int n, std::mt19937_64& rng);
 
+/// V rounded as the settings say: relative SVD tolerance rel_tol (0 = none) and at most max_rank
+/// (0 = no bound).
+void round_value(tt::TensorTrain& v, double rel_tol, int max_rank);
+
 /// The seed of stream `stream` of step `step` from one user seed (splitmix64: decorrelated seeds for
 /// the many cross calls of a training).
 std::uint64_t derive_seed(std::uint64_t seed, int step, int stream);

@@ -118,10 +118,8 @@ TtpiResult train_ttpi(const skills::Skill& skill, const TtpiConfig& c, const Ite
     int na = 1;
     for (int n : ag.sizes()) na *= n;
     tt::IndexBatch all_actions(na, da);
-    for (int j = 0, rem; j < na; ++j) {
-      rem = j;
-      for (int k = da - 1; k >= 0; --k) all_actions(j, k) = rem % ag.axis(k).size(), rem /= ag.axis(k).size();
-    }
+    for (int j = 0; j < na; ++j)
+      for (int k = da - 1, rem = j; k >= 0; rem /= ag.axis(k).size(), --k) all_actions(j, k) = rem % ag.axis(k).size();
     const tt::PointBatch actions = ag.values(all_actions);
     auto rest_box = [&](const tt::IndexBatch& idx, Eigen::Ref<Eigen::VectorXd> out) {
       const tt::PointBatch x = sg.values(idx);
@@ -142,7 +140,7 @@ TtpiResult train_ttpi(const skills::Skill& skill, const TtpiConfig& c, const Ite
     o.seed = derive_seed(c.seed, 0, 3);
     o.parallel_black_box = true;
     tt::CrossResult rv = tt::cross(sg.sizes(), rest_box, o);
-    if (c.value_round > 0.0 || c.value_rank > 0) rv.tt.round(c.value_round, c.value_rank > 0 ? c.value_rank : std::numeric_limits<int>::max());
+    round_value(rv.tt, c.value_round, c.value_rank);
     it0.value = rv.stats;
     res.value = std::move(rv.tt);
   }
