@@ -14,6 +14,11 @@ endif()
 option(LSP_NATIVE "Compile with -march=native (not portable)" OFF)
 option(LSP_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(LSP_WITH_TORCH "Build the SAC/PPO baselines if libtorch is found" ON)
+# Each library as a few large translation units: a cold build parses the common headers (Eigen,
+# nlohmann-json, spdlog, CLI11) a few times instead of once per file. scripts/build.sh turns it on;
+# off, an edit recompiles one file instead of its batch.
+option(LSP_UNITY_BUILD "Compile unity translation units (faster cold builds)" OFF)
+set(CMAKE_UNITY_BUILD ${LSP_UNITY_BUILD})
 
 add_compile_options(-Wall -Wextra)
 if(LSP_NATIVE)

@@ -3,14 +3,14 @@
 # Usage: scripts/install-deps.sh [--demo] [--without-torch]
 #   (default)  everything: the tests, the RL baselines (libtorch), physics execution, socket
 #              activation, batch runs, the Python client's tests
-#   --demo     only what scripts/demo.sh builds: the compiler, CMake and the libraries of lsp-train,
+#   --demo     only what scripts/demo.sh builds: the compiler, CMake, Ninja and the libraries of lsp-train,
 #              lsp-plannerd and lsp-plan
 #   --without-torch  the full set without libtorch (the SAC/PPO baselines of lsp-bench skills are then
 #              reported as not built); also LSP_WITH_TORCH=0
 # Progress: one line per package downloaded and per package set up, counted against the total.
 set -euo pipefail
 # libmujoco-dev: plan execution in physics (lsp-plannerd's `execute`, which the demo runs).
-demo=(g++ cmake make libeigen3-dev libhdf5-dev libcli11-dev libspdlog-dev nlohmann-json3-dev libomp-dev libmujoco-dev)
+demo=(g++ cmake make ninja-build libeigen3-dev libhdf5-dev libcli11-dev libspdlog-dev nlohmann-json3-dev libomp-dev libmujoco-dev)
 # catch2: the tests; libsystemd-dev: socket activation and
 # readiness of the daemon; libopenmpi-dev: batch benchmarks across machines; python3-pytest and
 # python3-pip: the Python client's tests (pip: its offline install); libtorch-dev: the RL baselines.

@@ -3,11 +3,15 @@
 // summaries, and grouped bar charts as plain hand-written SVG (no plotting dependency).
 
 #include <filesystem>
+#include <limits>
 #include <ostream>
 #include <string>
 #include <vector>
 
 namespace lsp::report {
+
+/// A cell not measured: statistics skip it, tables print "NA", charts draw nothing.
+inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 /// Mean and population standard deviation (numpy's default, as the paper's "± std"); NaN entries
 /// are skipped, n counts the others; both NaN when n == 0.

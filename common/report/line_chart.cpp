@@ -12,7 +12,7 @@
 namespace lsp::report {
 namespace {
 
-constexpr double kWidth = 860, kPanel = 320, kLeft = 70, kRight = 170, kTop = 40, kBottom = 50;
+constexpr double kChartWidth = 860, kChartPanel = 320, kChartLeft = 70, kChartRight = 170, kChartTop = 40, kChartBottom = 50;
 
 void panel(const LineChart& c, double y0, std::ostream& o) {
   for (const LineSeries& s : c.series)
@@ -34,17 +34,17 @@ void panel(const LineChart& c, double y0, std::ostream& o) {
   if (c.y_lo < c.y_hi) ylo = c.y_lo, yhi = c.y_hi;
   if (!(ylo <= yhi)) ylo = 0, yhi = 1;
   if (yhi <= ylo) yhi = ylo + 1;
-  const double pw = kWidth - kLeft - kRight, ph = kPanel - kTop - kBottom, yb = y0 + kTop + ph;
-  auto px = [&](double x) { return kLeft + pw * ((c.log_x ? std::log10(x) : x) - xlo) / (xhi - xlo); };
+  const double pw = kChartWidth - kChartLeft - kChartRight, ph = kChartPanel - kChartTop - kChartBottom, yb = y0 + kChartTop + ph;
+  auto px = [&](double x) { return kChartLeft + pw * ((c.log_x ? std::log10(x) : x) - xlo) / (xhi - xlo); };
   auto py = [&](double y) { return yb - ph * (y - ylo) / (yhi - ylo); };
-  o << "<text x=\"" << num(kWidth / 2) << "\" y=\"" << num(y0 + 22) << "\" text-anchor=\"middle\" font-size=\"15\" font-weight=\"bold\">"
+  o << "<text x=\"" << num(kChartWidth / 2) << "\" y=\"" << num(y0 + 22) << "\" text-anchor=\"middle\" font-size=\"15\" font-weight=\"bold\">"
     << xml_escape(c.title) << "</text>\n";
-  o << "<line x1=\"" << num(kLeft) << "\" y1=\"" << num(yb) << "\" x2=\"" << num(kLeft + pw) << "\" y2=\"" << num(yb) << "\" stroke=\"#000\"/>\n";
-  o << "<line x1=\"" << num(kLeft) << "\" y1=\"" << num(yb) << "\" x2=\"" << num(kLeft) << "\" y2=\"" << num(yb - ph) << "\" stroke=\"#000\"/>\n";
+  o << "<line x1=\"" << num(kChartLeft) << "\" y1=\"" << num(yb) << "\" x2=\"" << num(kChartLeft + pw) << "\" y2=\"" << num(yb) << "\" stroke=\"#000\"/>\n";
+  o << "<line x1=\"" << num(kChartLeft) << "\" y1=\"" << num(yb) << "\" x2=\"" << num(kChartLeft) << "\" y2=\"" << num(yb - ph) << "\" stroke=\"#000\"/>\n";
   for (int k = 0; k <= 5; ++k) {
     const double y = ylo + (yhi - ylo) * k / 5.0;
-    o << "<line x1=\"" << num(kLeft - 4) << "\" y1=\"" << num(py(y)) << "\" x2=\"" << num(kLeft + pw) << "\" y2=\"" << num(py(y))
-      << "\" stroke=\"#ddd\"/>\n<text x=\"" << num(kLeft - 7) << "\" y=\"" << num(py(y) + 4) << "\" text-anchor=\"end\" font-size=\"11\">"
+    o << "<line x1=\"" << num(kChartLeft - 4) << "\" y1=\"" << num(py(y)) << "\" x2=\"" << num(kChartLeft + pw) << "\" y2=\"" << num(py(y))
+      << "\" stroke=\"#ddd\"/>\n<text x=\"" << num(kChartLeft - 7) << "\" y=\"" << num(py(y) + 4) << "\" text-anchor=\"end\" font-size=\"11\">"
       << label(y) << "</text>\n";
   }
   std::vector<double> xt;
@@ -56,7 +56,7 @@ void panel(const LineChart& c, double y0, std::ostream& o) {
     o << "<line x1=\"" << num(px(x)) << "\" y1=\"" << num(yb) << "\" x2=\"" << num(px(x)) << "\" y2=\"" << num(yb + 4)
       << "\" stroke=\"#000\"/>\n<text x=\"" << num(px(x)) << "\" y=\"" << num(yb + 17) << "\" text-anchor=\"middle\" font-size=\"11\">"
       << label(x) << "</text>\n";
-  o << "<text x=\"" << num(kLeft + pw / 2) << "\" y=\"" << num(yb + 38) << "\" text-anchor=\"middle\" font-size=\"12\">" << xml_escape(c.x_label)
+  o << "<text x=\"" << num(kChartLeft + pw / 2) << "\" y=\"" << num(yb + 38) << "\" text-anchor=\"middle\" font-size=\"12\">" << xml_escape(c.x_label)
     << (c.log_x ? " (log scale)" : "") << "</text>\n";
   o << "<text transform=\"translate(18," << num(yb - ph / 2) << ") rotate(-90)\" text-anchor=\"middle\" font-size=\"12\">" << xml_escape(c.y_label)
     << "</text>\n";
@@ -71,7 +71,7 @@ void panel(const LineChart& c, double y0, std::ostream& o) {
       << xml_escape(s.name) << "</title></polyline>\n";
   }
   for (const auto& [name, k] : slot) {
-    const double ly = y0 + kTop + 8 + 18 * k, lx = kWidth - kRight + 12;
+    const double ly = y0 + kChartTop + 8 + 18 * k, lx = kChartWidth - kChartRight + 12;
     o << "<line x1=\"" << num(lx) << "\" y1=\"" << num(ly - 4) << "\" x2=\"" << num(lx + 14) << "\" y2=\"" << num(ly - 4) << "\" stroke=\""
       << colour(k) << "\" stroke-width=\"2\"/>\n<text x=\"" << num(lx + 19) << "\" y=\"" << num(ly) << "\" font-size=\"12\">" << xml_escape(name)
       << "</text>\n";
@@ -82,10 +82,10 @@ void panel(const LineChart& c, double y0, std::ostream& o) {
 
 void write_svg(const std::vector<LineChart>& charts, const std::filesystem::path& file) {
   std::ostringstream o;
-  const double h = kPanel * std::max<size_t>(1, charts.size());
-  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << num(kWidth) << "\" height=\"" << num(h) << "\" viewBox=\"0 0 " << num(kWidth) << " "
+  const double h = kChartPanel * std::max<size_t>(1, charts.size());
+  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << num(kChartWidth) << "\" height=\"" << num(h) << "\" viewBox=\"0 0 " << num(kChartWidth) << " "
     << num(h) << "\" font-family=\"sans-serif\">\n<rect width=\"100%\" height=\"100%\" fill=\"#fff\"/>\n";
-  for (size_t i = 0; i < charts.size(); ++i) panel(charts[i], kPanel * i, o);
+  for (size_t i = 0; i < charts.size(); ++i) panel(charts[i], kChartPanel * i, o);
   o << "</svg>\n";
   write_text(file, o.str());
 }

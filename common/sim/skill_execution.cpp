@@ -14,10 +14,6 @@
 namespace lsp::sim {
 namespace {
 
-constexpr double kHalfPi = 0.5 * kPi;
-
-double unwrap_near(double a, double ref) { return ref + std::remainder(a - ref, 2.0 * kPi); }
-
 // World half extents of the object box at orientation (roll, pitch, yaw).
 Eigen::Vector3d half_extents(const SimWorld& w, const skills::Pose6& p) {
   return 0.5 * (skills::rotation_rpy(p(3), p(4), p(5)).cwiseAbs() * w.spec().object_size);

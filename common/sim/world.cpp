@@ -27,9 +27,6 @@ void install_warning_handler() {
   std::call_once(once, [] { mju_user_warning = [](const char* msg) { spdlog::debug("mujoco: {}", msg); }; });
 }
 
-// Nearest angle to `ref` equal to a modulo 2 pi.
-double unwrap_near(double a, double ref) { return ref + std::remainder(a - ref, 2.0 * kPi); }
-
 Eigen::Matrix3d quat_to_matrix(const double* q) {
   double R[9];
   mju_quat2Mat(R, q);

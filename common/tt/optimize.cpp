@@ -14,7 +14,7 @@ using Eigen::Index;
 using Eigen::MatrixXd;
 
 // Samples per OpenMP chunk: each costs two small vector-matrix products per dimension.
-constexpr Index kChunk = 16;
+constexpr Index kSampleChunk = 16;
 
 std::string num(double x) {
   std::ostringstream s;
@@ -491,11 +491,11 @@ IndexBatch sample_prioritized(const TensorTrain& t, const PrefixContraction& pre
   const int rmax = t.max_rank();
   IndexBatch out(total, f);
   SampleError first;
-#pragma omp parallel if (total > kChunk)
+#pragma omp parallel if (total > kSampleChunk)
   {
     Eigen::RowVectorXd a(rmax), b(rmax), prob(nmax);
     SampleError mine;
-#pragma omp for schedule(static, kChunk)
+#pragma omp for schedule(static, kSampleChunk)
     for (Index smp = 0; smp < total; ++smp) {
       std::uint64_t state = seeds[smp];
       const Index p = smp / per_point;

@@ -47,7 +47,7 @@ MatrixXd times_left(const MatrixXd& left, int r0, int n, const MatrixXd& m) {
 }
 
 // Points per OpenMP chunk: large enough to amortise scheduling, small enough to balance two cores.
-constexpr Index kChunk = 256;
+constexpr Index kPointChunk = 256;
 
 }  // namespace
 
@@ -138,10 +138,10 @@ Eigen::VectorXd TensorTrain::eval(const IndexBatch& idx) const {
   const int rmax = max_rank();
   // A team only for batches that fill more than one chunk: a policy asking for one point per control
   // period would otherwise wake (and, on a busy machine, wait for) every thread on each call.
-#pragma omp parallel if (n > kChunk)
+#pragma omp parallel if (n > kPointChunk)
   {
     std::vector<double> a(rmax), b(rmax);
-#pragma omp for schedule(static, kChunk)
+#pragma omp for schedule(static, kPointChunk)
     for (Index p = 0; p < n; ++p) {
       a[0] = 1.0;
       for (int k = 0; k < dims(); ++k) {
@@ -163,10 +163,10 @@ Eigen::VectorXd TensorTrain::eval(const Grid& grid, const PointBatch& x) const {
   const int rmax = max_rank();
   // A team only for batches that fill more than one chunk: a policy asking for one point per control
   // period would otherwise wake (and, on a busy machine, wait for) every thread on each call.
-#pragma omp parallel if (n > kChunk)
+#pragma omp parallel if (n > kPointChunk)
   {
     std::vector<double> a(rmax), b(rmax);
-#pragma omp for schedule(static, kChunk)
+#pragma omp for schedule(static, kPointChunk)
     for (Index p = 0; p < n; ++p) {
       a[0] = 1.0;
       for (int k = 0; k < dims(); ++k) {

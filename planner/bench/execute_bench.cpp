@@ -35,8 +35,8 @@ namespace lsp::planner {
 namespace {
 
 using report::fixed;
+using report::kNaN;
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kGravity = 9.81;
 
 struct ExecuteBenchConfig {

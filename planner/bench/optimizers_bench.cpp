@@ -45,11 +45,11 @@ struct OptimizersConfig {
 };
 
 // Paper Table II: error mean/std, time mean/std (s); TTGO time = approximation, plus inference.
-struct PaperRow {
+struct OptimizerPaperRow {
   double err, err_sd, time, time_sd, infer = NAN, infer_sd = NAN;
 };
-const std::map<std::string, std::map<std::string, PaperRow>>& paper() {
-  static const std::map<std::string, std::map<std::string, PaperRow>> p = {
+const std::map<std::string, std::map<std::string, OptimizerPaperRow>>& paper_optimizers() {
+  static const std::map<std::string, std::map<std::string, OptimizerPaperRow>> p = {
       {"npm", {{"ttgo", {0.03, 0.00, 0.48, 0.21, 0.003, 0.00}}, {"shooting", {0.35, 0.01, 0.01, 0.00}}, {"cem-md", {0.02, 0.01, 0.06, 0.01}}}},
       {"ppm", {{"ttgo", {0.12, 0.01, 3.90, 0.22, 0.004, 0.00}}, {"shooting", {0.59, 0.01, 0.02, 0.00}}, {"cem-md", {0.05, 0.01, 0.09, 0.01}}}},
       {"pm", {{"ttgo", {0.12, 0.01, 20.28, 5.23, 0.01, 0.01}}, {"shooting", {0.75, 0.27, 0.01, 0.00}}, {"cem-md", {0.03, 0.01, 0.10, 0.01}}}}};
@@ -114,7 +114,7 @@ void run(const OptimizersConfig& cfg) {
   t.columns = {"domain", "optimizer", "error", "error (paper)", "time (s)", "time (s, paper)", "TTGO inference (s)", "TTGO inference (s, paper)"};
   for (const auto& d : domains)
     for (const auto& m : methods) {
-      const PaperRow& p = paper().at(d.name).at(m);
+      const OptimizerPaperRow& p = paper_optimizers().at(d.name).at(m);
       const bool tt = m == "ttgo";
       // For TTGO the paper's "time" column is its approximation stage (TT-cross of the objective).
       const MeanStd time = mean_std(tt ? approx[d.name][m] : sec[d.name][m]);
@@ -133,7 +133,7 @@ void run(const OptimizersConfig& cfg) {
       report::BarSeries se{m, {}, {}}, ss{m, {}, {}}, pe{m + " (paper)", {}, {}}, ps{m + " (paper)", {}, {}};
       for (const auto& d : domains) {
         const MeanStd me = mean_std(err[d.name][m]), ms = mean_std(sec[d.name][m]);
-        const PaperRow& p = paper().at(d.name).at(m);
+        const OptimizerPaperRow& p = paper_optimizers().at(d.name).at(m);
         se.values.push_back(me.mean), se.errors.push_back(me.std);
         ss.values.push_back(ms.mean), ss.errors.push_back(ms.std);
         pe.values.push_back(p.err), pe.errors.push_back(p.err_sd);

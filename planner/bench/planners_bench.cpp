@@ -38,10 +38,9 @@ namespace lsp::planner {
 namespace {
 
 using report::fixed;
+using report::kNaN;
 using report::mean_std;
 using report::MeanStd;
-
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 struct PlannersConfig {
   std::filesystem::path store = bench::default_store_dir();
@@ -57,12 +56,12 @@ struct PlannersConfig {
 };
 
 // Paper Table III: (mean, std) per domain.
-struct PaperRow {
+struct PlannerPaperRow {
   double lsp_goal, lsp_goal_sd, stap_goal, stap_goal_sd, lsp_nogoal, lsp_nogoal_sd, lsp_reward, lsp_reward_sd, stap_reward, stap_reward_sd,
       length, length_sd;
 };
-const std::map<std::string, PaperRow>& paper() {
-  static const std::map<std::string, PaperRow> p = {{"npm", {0.14, 0.23, 0.06, 0.03, 0.27, 0.15, 3.0, 0.0, 2.4, 1.57, 3.0, 0.0}},
+const std::map<std::string, PlannerPaperRow>& paper_planners() {
+  static const std::map<std::string, PlannerPaperRow> p = {{"npm", {0.14, 0.23, 0.06, 0.03, 0.27, 0.15, 3.0, 0.0, 2.4, 1.57, 3.0, 0.0}},
                                                     {"ppm", {0.17, 0.1, 0.08, 0.02, 0.22, 0.13, 2.9, 0.7, 1.88, 1.01, 2.9, 0.7}},
                                                     {"pm", {0.25, 0.15, 0.21, 0.02, 0.41, 0.02, 5.0, 0.0, 3.28, 0.62, 5.0, 0.0}}};
   return p;
@@ -205,7 +204,7 @@ void run(const PlannersConfig& cfg) {
   report::Table t;
   t.columns = {"domain", "metric", "LSP", "LSP (paper)", "STAP", "STAP (paper)"};
   for (const auto& d : domains) {
-    const PaperRow& p = paper().at(d.name);
+    const PlannerPaperRow& p = paper_planners().at(d.name);
     t.add_row({d.name, "time to 1st solution, w/ sym. goal (s)", fixed(mean_std(collect(d.name, "lsp_goal", &RunOutcome::first_s)), 3),
                pc(p.lsp_goal, p.lsp_goal_sd, 2), fixed(mean_std(collect(d.name, "stap", &RunOutcome::first_s)), 3), pc(p.stap_goal, p.stap_goal_sd, 2)});
     t.add_row({d.name, "time to 1st solution, w/o sym. goal (s)", fixed(mean_std(collect(d.name, "lsp", &RunOutcome::first_s)), 3),
@@ -267,17 +266,17 @@ void run(const PlannersConfig& cfg) {
       }
       return s;
     };
-    auto paper_series = [&](const std::string& name, double PaperRow::*m, double PaperRow::*sd) {
+    auto paper_series = [&](const std::string& name, double PlannerPaperRow::*m, double PlannerPaperRow::*sd) {
       report::BarSeries s{name, {}, {}};
-      for (const auto& d : domains) s.values.push_back(paper().at(d.name).*m), s.errors.push_back(paper().at(d.name).*sd);
+      for (const auto& d : domains) s.values.push_back(paper_planners().at(d.name).*m), s.errors.push_back(paper_planners().at(d.name).*sd);
       return s;
     };
-    time.series = {series("LSP w/ goal", "lsp_goal", &RunOutcome::first_s), paper_series("LSP w/ goal (paper)", &PaperRow::lsp_goal, &PaperRow::lsp_goal_sd),
-                   series("STAP", "stap", &RunOutcome::first_s), paper_series("STAP (paper)", &PaperRow::stap_goal, &PaperRow::stap_goal_sd),
+    time.series = {series("LSP w/ goal", "lsp_goal", &RunOutcome::first_s), paper_series("LSP w/ goal (paper)", &PlannerPaperRow::lsp_goal, &PlannerPaperRow::lsp_goal_sd),
+                   series("STAP", "stap", &RunOutcome::first_s), paper_series("STAP (paper)", &PlannerPaperRow::stap_goal, &PlannerPaperRow::stap_goal_sd),
                    series("LSP w/o goal", "lsp", &RunOutcome::first_s),
-                   paper_series("LSP w/o goal (paper)", &PaperRow::lsp_nogoal, &PaperRow::lsp_nogoal_sd)};
-    reward.series = {series("LSP", "lsp", &RunOutcome::reward), paper_series("LSP (paper)", &PaperRow::lsp_reward, &PaperRow::lsp_reward_sd),
-                     series("STAP", "stap", &RunOutcome::reward), paper_series("STAP (paper)", &PaperRow::stap_reward, &PaperRow::stap_reward_sd)};
+                   paper_series("LSP w/o goal (paper)", &PlannerPaperRow::lsp_nogoal, &PlannerPaperRow::lsp_nogoal_sd)};
+    reward.series = {series("LSP", "lsp", &RunOutcome::reward), paper_series("LSP (paper)", &PlannerPaperRow::lsp_reward, &PlannerPaperRow::lsp_reward_sd),
+                     series("STAP", "stap", &RunOutcome::reward), paper_series("STAP (paper)", &PlannerPaperRow::stap_reward, &PlannerPaperRow::stap_reward_sd)};
     report::write_svg(std::vector<report::BarChart>{time, reward}, cfg.svg);
   }
 }

@@ -21,12 +21,6 @@ namespace lsp::planner {
 
 namespace {
 
-std::string fixed(double v, int digits) {
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(digits) << v;
-  return s.str();
-}
-
 std::string scalar_text(const nlohmann::json& v) {
   if (v.is_string()) return v.get<std::string>();
   if (v.is_number_float()) {
@@ -296,17 +290,17 @@ int run_execute(const ClientOptions& options, const ExecuteCommand& command, std
         int k = 0;
         for (const auto& s : r.at("steps"))
           rows.push_back({std::to_string(++k), s.at("action").get<std::string>(), s.at("skill").get<std::string>(),
-                          s.at("success").get<bool>() ? "yes" : "no", fixed(s.at("residual").get<double>(), 4),
-                          fixed(s.at("duration_s").get<double>(), 2), fixed(s.at("off_plan").get<double>(), 4), std::to_string(s.at("plan").get<int>())});
+                          s.at("success").get<bool>() ? "yes" : "no", fixed_text(s.at("residual").get<double>(), 4),
+                          fixed_text(s.at("duration_s").get<double>(), 2), fixed_text(s.at("off_plan").get<double>(), 4), std::to_string(s.at("plan").get<int>())});
         print_table(out, {"step", "action", "skill", "success", "residual", "time_s", "off_plan", "plan"}, rows);
         for (const auto& p : r.at("replans"))
-          out << "replan after step " << p.at("after_step").get<int>() << " (off the plan by " << fixed(p.at("off_plan").get<double>(), 4)
+          out << "replan after step " << p.at("after_step").get<int>() << " (off the plan by " << fixed_text(p.at("off_plan").get<double>(), 4)
               << "): " << (p.at("actions").empty() ? std::string("no plan found, kept the old one") : join_names(p.at("actions"))) << "\n";
         const double sim = r.at("sim_s").get<double>(), wall = r.at("wall_ms").get<double>();
-        out << "final error " << fixed(r.at("final_error").get<double>(), 4) << " (planned " << fixed(plan.at("final_error").get<double>(), 4)
+        out << "final error " << fixed_text(r.at("final_error").get<double>(), 4) << " (planned " << fixed_text(plan.at("final_error").get<double>(), 4)
             << "): " << (r.at("success").get<bool>() ? "reached" : "not reached");
         if (!r.at("failure").get<std::string>().empty()) out << " (" << r.at("failure").get<std::string>() << ")";
-        out << "\nsimulated " << fixed(sim, 2) << " s in " << fixed(wall, 0) << " ms of wall time (" << fixed(sim / std::max(wall * 1e-3, 1e-9), 1)
+        out << "\nsimulated " << fixed_text(sim, 2) << " s in " << fixed_text(wall, 0) << " ms of wall time (" << fixed_text(sim / std::max(wall * 1e-3, 1e-9), 1)
             << "x real time)\n";
       }
       if (!command.svg_path.empty()) {
@@ -342,10 +336,10 @@ int run_status(const ClientOptions& options, std::ostream& out, std::ostream& er
     for (const auto& [name, count] : r.at("methods").items())
       methods += (methods.empty() ? "" : ", ") + name + " " + count.dump();
     std::vector<std::vector<std::string>> rows{
-        {"uptime", fixed(r.at("uptime_s").get<double>(), 1) + " s"},
+        {"uptime", fixed_text(r.at("uptime_s").get<double>(), 1) + " s"},
         {"requests", r.at("requests").dump() + " (" + r.at("errors").dump() + " errors)"},
-        {"latency", "p50 " + fixed(lat.at("p50").get<double>(), 3) + " ms, p90 " + fixed(lat.at("p90").get<double>(), 3) +
-                        " ms, p99 " + fixed(lat.at("p99").get<double>(), 3) + " ms over the last " +
+        {"latency", "p50 " + fixed_text(lat.at("p50").get<double>(), 3) + " ms, p90 " + fixed_text(lat.at("p90").get<double>(), 3) +
+                        " ms, p99 " + fixed_text(lat.at("p99").get<double>(), 3) + " ms over the last " +
                         lat.at("window").dump() + " requests"},
         {"threads", r.at("threads").dump()},
         {"connections", r.at("connections").dump()},
@@ -456,9 +450,9 @@ int run_load_command(const ClientOptions& options, const std::string& method, co
                   {{"method", method},
                    {"clients", std::to_string(r.clients)},
                    {"requests", std::to_string(r.requests) + " (" + std::to_string(r.failed) + " failed)"},
-                   {"throughput", fixed(r.throughput_per_s, 1) + " requests/s"},
-                   {"latency", "p50 " + fixed(r.p50_ms, 3) + " ms, p90 " + fixed(r.p90_ms, 3) + " ms, p99 " +
-                                   fixed(r.p99_ms, 3) + " ms"}});
+                   {"throughput", fixed_text(r.throughput_per_s, 1) + " requests/s"},
+                   {"latency", "p50 " + fixed_text(r.p50_ms, 3) + " ms, p90 " + fixed_text(r.p90_ms, 3) + " ms, p99 " +
+                                   fixed_text(r.p99_ms, 3) + " ms"}});
       for (const auto& e : r.first_errors) out << "error: " << e << "\n";
     }
     return r.failed == 0 ? exit_code::ok : exit_code::server_error;

@@ -21,20 +21,12 @@ std::string printf_text(const char* format, double v) {
   return buffer;
 }
 
-// Fixed decimals without a "-0.000": values that round to zero print as zero.
-std::string fixed(double v, int digits) {
-  const double unit = std::pow(10.0, -digits);
-  if (std::abs(v) < 0.5 * unit) v = 0.0;
-  char format[16];
-  std::snprintf(format, sizeof format, "%%.%df", digits);
-  return printf_text(format, v);
-}
 
 // Degrees in (-180, 180], one decimal.
 std::string degrees(double rad) {
   double d = std::remainder(rad * 180.0 / kPi, 360.0);
   if (d <= -180.0 + 0.05) d += 360.0;
-  return fixed(d, 1);
+  return fixed_text(d, 1);
 }
 
 std::string short_number(double v) { return std::abs(v) < 1e-12 ? "0" : printf_text("%.3g", v); }
@@ -68,7 +60,7 @@ std::vector<std::string> pose_cells(const nlohmann::json& values, const std::vec
     if (v.is_null()) {
       cells.push_back("_");
     } else if (v.is_number()) {
-      cells.push_back(angle[i] ? degrees(v.get<double>()) : fixed(v.get<double>(), 3));
+      cells.push_back(angle[i] ? degrees(v.get<double>()) : fixed_text(v.get<double>(), 3));
     } else {
       throw std::invalid_argument(where + "[" + std::to_string(i) + "]: expected a number, got " + v.dump());
     }
@@ -94,6 +86,14 @@ std::string verified_text(const nlohmann::json& v) {
 }
 
 }  // namespace
+
+std::string fixed_text(double v, int digits) {
+  const double unit = std::pow(10.0, -digits);
+  if (std::abs(v) < 0.5 * unit) v = 0.0;
+  char format[16];
+  std::snprintf(format, sizeof format, "%%.%df", digits);
+  return printf_text(format, v);
+}
 
 void print_aligned(std::ostream& out, const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows,
                    const std::vector<bool>& right, const std::string& indent) {
@@ -126,11 +126,11 @@ void print_plan(std::ostream& out, const nlohmann::json& request, const nlohmann
   const nlohmann::json stats = result.value("stats", nlohmann::json::object());
   out << domain << ": " << solutions.size() << (solutions.size() == 1 ? " solution" : " solutions");
   if (stats.contains("elapsed_ms") && stats["elapsed_ms"].is_number())
-    out << " in " << fixed(stats["elapsed_ms"].get<double>(), 1) << " ms";
+    out << " in " << fixed_text(stats["elapsed_ms"].get<double>(), 1) << " ms";
   if (stats.is_object() && !stats.empty()) {
     out << " (" << stats.value("status", std::string("?"));
     if (stats.contains("first_solution_ms") && stats["first_solution_ms"].is_number())
-      out << "; first after " << fixed(stats["first_solution_ms"].get<double>(), 1) << " ms";
+      out << "; first after " << fixed_text(stats["first_solution_ms"].get<double>(), 1) << " ms";
     out << "; " << stats.value("iterations", 0) << " iterations, " << stats.value("optimizer_calls", 0)
         << " optimiser runs, " << stats.value("screened", 0) << " skeletons screened out)";
   }
@@ -170,7 +170,7 @@ void print_plan(std::ostream& out, const nlohmann::json& request, const nlohmann
     std::string chain;
     for (const auto& a : skeleton) chain += (chain.empty() ? "" : " -> ") + (a.is_string() ? a.get<std::string>() : a.dump());
     out << "\nsolution " << (k + 1) << ": " << chain << "\n";
-    out << "  objective " << fixed(number(s, "objective", where), 4) << "   final error " << short_number(number(s, "final_error", where))
+    out << "  objective " << fixed_text(number(s, "objective", where), 4) << "   final error " << short_number(number(s, "final_error", where))
         << " (m and rad, over the scored target entries)";
     if (s.contains("violation") && s["violation"].is_number()) out << "   violation " << short_number(s["violation"].get<double>());
     out << "   verified " << verified_text(s.value("verified", nlohmann::json())) << "\n";
@@ -179,7 +179,7 @@ void print_plan(std::ostream& out, const nlohmann::json& request, const nlohmann
     rows.push_back(row("0", "start", "-", initial, "-", "initial"));
     for (std::size_t i = 0; i < subgoals.size(); ++i) {
       const std::string action = i < actions.size() && actions[i].is_string() ? actions[i].get<std::string>() : "?";
-      const std::string value = i < values.size() && values[i].is_number() ? fixed(values[i].get<double>(), 4) : "-";
+      const std::string value = i < values.size() && values[i].is_number() ? fixed_text(values[i].get<double>(), 4) : "-";
       rows.push_back(row(std::to_string(i + 1), action, skill_of(geometry, action), subgoals[i], value,
                          where + ".subgoals[" + std::to_string(i) + "]"));
     }
@@ -199,9 +199,9 @@ void print_progress(std::ostream& out, const nlohmann::json& report) {
   if (s.is_object() && s.contains("skeleton") && s["skeleton"].is_array())
     for (const auto& a : s["skeleton"]) chain += (chain.empty() ? "" : " -> ") + (a.is_string() ? a.get<std::string>() : a.dump());
   const std::string event = report.value("event", std::string("?"));
-  out << "progress " << num(report, "elapsed_ms", [](double v) { return fixed(v, 1); }) << " ms  "
+  out << "progress " << num(report, "elapsed_ms", [](double v) { return fixed_text(v, 1); }) << " ms  "
       << (event == "solution" ? "new solution" : event == "improved" ? "improved    " : event) << "  "
-      << (chain.empty() ? std::string("?") : chain) << "  objective " << num(s, "objective", [](double v) { return fixed(v, 4); })
+      << (chain.empty() ? std::string("?") : chain) << "  objective " << num(s, "objective", [](double v) { return fixed_text(v, 4); })
       << "  final error " << num(s, "final_error", short_number) << "\n";
 }
 
@@ -219,7 +219,7 @@ void print_verification(std::ostream& out, const std::string& label, const nlohm
     const auto& st = steps[i];
     const auto& success = member(st, "success", where);
     rows.push_back({std::to_string(i + 1), st.value("action", std::string("?")), st.value("skill", std::string("?")),
-                    success.is_boolean() ? (success.get<bool>() ? "yes" : "no") : "?", fixed(number(st, "residual", where), 4)});
+                    success.is_boolean() ? (success.get<bool>() ? "yes" : "no") : "?", fixed_text(number(st, "residual", where), 4)});
   }
   print_aligned(out, {"step", "action", "skill", "success", "residual (m and rad)"}, rows, {true, false, false, false, true}, "  ");
 }

@@ -10,6 +10,9 @@
 
 namespace lsp::planner {
 
+/// `v` with `digits` fixed decimals, without a "-0.000": values that round to zero print as zero.
+std::string fixed_text(double v, int digits);
+
 /// A text table whose columns are padded to their widest cell, two spaces apart; cells of the columns
 /// flagged in `right` are right-aligned (numbers), the others left-aligned. Lines start with `indent`.
 void print_aligned(std::ostream& out, const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows,

@@ -378,7 +378,7 @@ struct Entry {
   std::function<std::unique_ptr<Optimizer>(const nlohmann::json& o, const std::string& name)> make;
 };
 
-const std::vector<Entry>& registry() {
+const std::vector<Entry>& optimizer_entries() {
   static const std::vector<Entry> entries = {
       {"cem-md", [](const nlohmann::json& o, const std::string& name) -> std::unique_ptr<Optimizer> {
          return std::make_unique<CemMd>(read_fields(cem_fields(), o, name, CemConfig{}));
@@ -405,7 +405,7 @@ std::unique_ptr<OptimizerRun> CemMd::start(BatchObjective& f, std::uint64_t seed
 const std::vector<std::string>& optimizer_names() {
   static const std::vector<std::string> names = [] {
     std::vector<std::string> n;
-    for (const Entry& e : registry()) n.push_back(e.name);
+    for (const Entry& e : optimizer_entries()) n.push_back(e.name);
     return n;
   }();
   return names;
@@ -413,7 +413,7 @@ const std::vector<std::string>& optimizer_names() {
 
 std::unique_ptr<Optimizer> make_optimizer(const std::string& name, const nlohmann::json& o) {
   if (!o.is_object()) throw std::invalid_argument(name + ": options must be a JSON object");
-  for (const Entry& e : registry())
+  for (const Entry& e : optimizer_entries())
     if (e.name == name) return e.make(o, name);
   std::string allowed;
   for (const auto& n : optimizer_names()) allowed += (allowed.empty() ? "" : ", ") + n;

@@ -8,7 +8,7 @@
 namespace lsp::planner {
 namespace {
 
-const std::vector<SearchEntry>& registry() {
+const std::vector<SearchEntry>& search_entries() {
   static const std::vector<SearchEntry> entries = {
       {"lsp", false, ObjectiveConfig::PathCost::value,
        [](const SearchSetup& s) -> std::unique_ptr<SkeletonSearch> { return std::make_unique<Mcts>(s.task, s.init, s.evaluator, s.mcts, s.seed); }},
@@ -22,7 +22,7 @@ const std::vector<SearchEntry>& registry() {
 }  // namespace
 
 const SearchEntry* find_search(const std::string& name) {
-  for (const SearchEntry& e : registry())
+  for (const SearchEntry& e : search_entries())
     if (e.name == name) return &e;
   return nullptr;
 }
@@ -35,7 +35,7 @@ const SearchEntry& search_entry(const std::string& name) {
 const std::vector<std::string>& search_names() {
   static const std::vector<std::string> names = [] {
     std::vector<std::string> n;
-    for (const SearchEntry& e : registry()) n.push_back(e.name);
+    for (const SearchEntry& e : search_entries()) n.push_back(e.name);
     return n;
   }();
   return names;

@@ -95,7 +95,7 @@ struct TestEntry {
   std::function<std::string(const DomainGeometry&, const std::string& part)> applies;
 };
 
-const std::map<std::string, TestEntry>& registry() {
+const std::map<std::string, TestEntry>& test_table() {
   static const std::map<std::string, TestEntry> r{
       {"within_reach", {within_reach, [](const DomainGeometry& g, const std::string& part) {
          if (part == "tool" && !g.has_tool) return std::string("part \"tool\": domain has no tool");
@@ -123,7 +123,7 @@ std::string joined_tests() {
 
 std::vector<std::string> start_tests() {
   std::vector<std::string> out;
-  for (const auto& [name, entry] : registry()) out.push_back(name);
+  for (const auto& [name, entry] : test_table()) out.push_back(name);
   return out;
 }
 
@@ -140,8 +140,8 @@ StartRules parse_start_rules(const nlohmann::json& j, const pddl::Task& task, co
     StartAtom a;
     a.atom = atom;
     a.test = spec["test"].get<std::string>();
-    const auto it = registry().find(a.test);
-    if (it == registry().end()) throw std::invalid_argument(field + ".test: unknown test '" + a.test + "'; known: " + joined_tests());
+    const auto it = test_table().find(a.test);
+    if (it == test_table().end()) throw std::invalid_argument(field + ".test: unknown test '" + a.test + "'; known: " + joined_tests());
     if (spec.contains("part")) {
       if (!spec["part"].is_string() || (spec["part"] != "object" && spec["part"] != "tool"))
         throw std::invalid_argument(field + ".part: expected \"object\" or \"tool\", got " + spec["part"].dump());
@@ -171,7 +171,7 @@ std::vector<StartFact> derive_start_facts(const StartRules& rules, const DomainG
                                 " needs " + std::to_string(geometry.dims()));
   std::vector<StartFact> out;
   for (const auto& a : rules.atoms) {
-    StartFact f = registry().at(a.test).eval(Probe{geometry, x, a.part, geometry.success_error});
+    StartFact f = test_table().at(a.test).eval(Probe{geometry, x, a.part, geometry.success_error});
     f.atom = a.atom;
     out.push_back(std::move(f));
   }

@@ -16,13 +16,6 @@ const std::vector<std::string>& supported_requirements() {
   return r;
 }
 
-bool iequals(std::string_view a, std::string_view b) {
-  if (a.size() != b.size()) return false;
-  for (std::size_t i = 0; i < a.size(); ++i)
-    if (std::tolower(static_cast<unsigned char>(a[i])) != std::tolower(static_cast<unsigned char>(b[i]))) return false;
-  return true;
-}
-
 template <class T>
 int find_named(const std::vector<T>& v, std::string_view name) {
   for (std::size_t i = 0; i < v.size(); ++i)
@@ -507,6 +500,13 @@ Literal parse_ground_literal(std::string_view text, const Domain& domain, const 
   if (out.size() != 1 || e.is_form("and"))
     throw ParseError(e.where, "expected one literal '(P args...)' or '(not (P args...))'");
   return out[0];
+}
+
+bool iequals(std::string_view a, std::string_view b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (std::tolower(static_cast<unsigned char>(a[i])) != std::tolower(static_cast<unsigned char>(b[i]))) return false;
+  return true;
 }
 
 }  // namespace lsp::planner::pddl

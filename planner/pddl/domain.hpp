@@ -11,6 +11,9 @@
 
 namespace lsp::planner::pddl {
 
+/// Whether two PDDL names are the same name: PDDL compares names case-insensitively (ASCII).
+bool iequals(std::string_view a, std::string_view b);
+
 /// Type 0 is always the root type `object`; every other type has a parent. A parent named after '-'
 /// in :types must itself be declared in :types (or be `object`), so that a misspelt parent is an error.
 struct Type {

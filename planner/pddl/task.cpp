@@ -68,13 +68,6 @@ bool ground_literals(const Task& task, const std::vector<Literal>& lits, const s
   return true;
 }
 
-bool iequals(std::string_view a, std::string_view b) {
-  if (a.size() != b.size()) return false;
-  for (std::size_t i = 0; i < a.size(); ++i)
-    if (std::tolower(static_cast<unsigned char>(a[i])) != std::tolower(static_cast<unsigned char>(b[i]))) return false;
-  return true;
-}
-
 }  // namespace
 
 int Task::find_atom(int predicate, const std::vector<int>& objects) const {

@@ -76,13 +76,13 @@ void send_parting_error(int fd, int code, const std::string& message) {
 
 void validate(const ServerConfig& c) {
   if (c.socket_path.empty() && c.listen_fd < 0) throw std::invalid_argument("socket_path must not be empty");
-  check_range("threads", c.threads, 1, 256);
-  check_range("max_message_bytes", static_cast<double>(c.max_message_bytes), 1024, static_cast<double>(std::size_t{1} << 30));
-  check_range("idle_timeout_ms", c.idle_timeout_ms, 1, 86'400'000);
-  check_range("line_timeout_ms", c.line_timeout_ms, 1, 86'400'000);
-  check_range("max_unsent_notification_bytes", static_cast<double>(c.max_unsent_notification_bytes), 1024, static_cast<double>(std::size_t{1} << 30));
-  check_range("max_connections", c.max_connections, 1, 4096);
-  check_range("shutdown_flush_ms", c.shutdown_flush_ms, 0, 60'000);
+  lsp::check_range("threads", c.threads, 1, 256);
+  lsp::check_range("max_message_bytes", static_cast<double>(c.max_message_bytes), 1024, static_cast<double>(std::size_t{1} << 30));
+  lsp::check_range("idle_timeout_ms", c.idle_timeout_ms, 1, 86'400'000);
+  lsp::check_range("line_timeout_ms", c.line_timeout_ms, 1, 86'400'000);
+  lsp::check_range("max_unsent_notification_bytes", static_cast<double>(c.max_unsent_notification_bytes), 1024, static_cast<double>(std::size_t{1} << 30));
+  lsp::check_range("max_connections", c.max_connections, 1, 4096);
+  lsp::check_range("shutdown_flush_ms", c.shutdown_flush_ms, 0, 60'000);
 }
 
 RpcServer::RpcServer(ServerConfig config, Dispatcher& dispatcher, ReloadHook reload)

@@ -16,7 +16,7 @@ namespace {
 // Each map is a rotation by a matrix built from cos/sin plus a translation, on values of magnitude
 // <= ~10 (angles up to 3 pi): round-off is a few ulps of 10, ~1e-14; 1e-11 leaves margin for the
 // rotation-matrix products and atan2 of the SE(3) case while any real mismatch is O(1e-3) or larger.
-constexpr double kTol = 1e-11;
+constexpr double kFrameTol = 1e-11;
 
 PointBatch random_batch(std::mt19937_64& rng, int n, const std::vector<std::pair<double, double>>& box) {
   PointBatch b(n, static_cast<Eigen::Index>(box.size()));
@@ -40,7 +40,7 @@ TEST_CASE("wrap_angle maps to (-pi, pi]", "[skills][frames]") {
     const double w = wrap_angle(a);
     CHECK(w > -kPi);
     CHECK(w <= kPi);
-    CHECK(std::abs(std::remainder(a - w, 2 * kPi)) < kTol);
+    CHECK(std::abs(std::remainder(a - w, 2 * kPi)) < kFrameTol);
   }
 }
 
@@ -52,13 +52,13 @@ TEST_CASE("SE(2) Gamma/Phi round-trip for push and pull, including angle wrap", 
     const PointBatch x = lsp::skills::skill_gamma(name, s, g);
     const PointBatch back = lsp::skills::skill_phi(name, x, g);
     for (int p = 0; p < s.rows(); ++p) {
-      CHECK(back(p, 0) == Approx(s(p, 0)).margin(kTol));
-      CHECK(back(p, 1) == Approx(s(p, 1)).margin(kTol));
-      CHECK(angle_gap(back(p, 2), s(p, 2)) < kTol);
+      CHECK(back(p, 0) == Approx(s(p, 0)).margin(kFrameTol));
+      CHECK(back(p, 1) == Approx(s(p, 1)).margin(kFrameTol));
+      CHECK(angle_gap(back(p, 2), s(p, 2)) < kFrameTol);
       CHECK(x(p, 2) > -kPi);
       CHECK(x(p, 2) <= kPi);
       // Rigid motion: the distance to the goal is preserved.
-      CHECK(std::hypot(x(p, 0), x(p, 1)) == Approx(std::hypot(s(p, 0) - g(p, 0), s(p, 1) - g(p, 1))).margin(kTol));
+      CHECK(std::hypot(x(p, 0), x(p, 1)) == Approx(std::hypot(s(p, 0) - g(p, 0), s(p, 1) - g(p, 1))).margin(kFrameTol));
     }
     // And the other way: skill states in the box come back from Phi then Gamma.
     const PointBatch xs = random_batch(rng, 200, {{-0.5, 0.5}, {-0.5, 0.5}, {-kPi, kPi}});
@@ -70,7 +70,7 @@ TEST_CASE("SE(2) Gamma/Phi round-trip for push and pull, including angle wrap", 
     const PointBatch gg = random_batch(rng, 200, world);
     const PointBatch again = lsp::skills::skill_gamma(name, lsp::skills::skill_phi(name, xs6, gg), gg);
     for (int p = 0; p < xs.rows(); ++p)
-      for (int k = 0; k < 3; ++k) CHECK((k < 2 ? std::abs(again(p, k) - xs(p, k)) : angle_gap(again(p, k), xs(p, k))) < kTol);
+      for (int k = 0; k < 3; ++k) CHECK((k < 2 ? std::abs(again(p, k) - xs(p, k)) : angle_gap(again(p, k), xs(p, k))) < kFrameTol);
   }
 }
 
@@ -81,15 +81,15 @@ TEST_CASE("SE(2) Gamma expresses the start in the goal frame", "[skills][frames]
   s << 1.0, 0.3, kPi / 2;
   g << 1.0, 0.0, kPi / 2;
   const PointBatch x = lsp::skills::gamma_push(s, g, {0.004, -0.01, 2});
-  CHECK(x(0, 0) == Approx(0.3).margin(kTol));
-  CHECK(x(0, 1) == Approx(0.0).margin(kTol));
-  CHECK(x(0, 2) == Approx(0.0).margin(kTol));
+  CHECK(x(0, 0) == Approx(0.3).margin(kFrameTol));
+  CHECK(x(0, 1) == Approx(0.0).margin(kFrameTol));
+  CHECK(x(0, 2) == Approx(0.0).margin(kFrameTol));
   CHECK(x(0, 3) == 0.004);
   CHECK(x(0, 4) == -0.01);
   CHECK(x(0, 5) == 2);
   // Start == goal maps to the skill origin.
   const PointBatch z = lsp::skills::gamma_pull(g, g);
-  CHECK(z.norm() < kTol);
+  CHECK(z.norm() < kFrameTol);
   CHECK_THROWS_WITH(lsp::skills::gamma_push(s, g, {0, 0, 4}), Catch::Contains("face"));
 }
 
@@ -102,13 +102,13 @@ TEST_CASE("SE(3) Gamma/Phi round-trip for pick and place", "[skills][frames]") {
     const PointBatch x = lsp::skills::skill_gamma(name, s, g);
     const PointBatch back = lsp::skills::skill_phi(name, x, g);
     for (int p = 0; p < s.rows(); ++p) {
-      for (int k = 0; k < 3; ++k) CHECK(back(p, k) == Approx(s(p, k)).margin(kTol));
+      for (int k = 0; k < 3; ++k) CHECK(back(p, k) == Approx(s(p, k)).margin(kFrameTol));
       // Euler triples are not unique (pitch beyond pi/2 has a twin), so compare the rotations.
       const Eigen::Matrix3d R0 = lsp::skills::rotation_rpy(s(p, 3), s(p, 4), s(p, 5));
       const Eigen::Matrix3d R1 = lsp::skills::rotation_rpy(back(p, 3), back(p, 4), back(p, 5));
-      CHECK((R0 - R1).norm() < kTol);
-      CHECK(std::abs(x(p, 4)) <= kPi / 2 + kTol);
-      CHECK(x.row(p).head<3>().norm() == Approx((s.row(p).head<3>() - g.row(0).head<3>()).norm()).margin(kTol));
+      CHECK((R0 - R1).norm() < kFrameTol);
+      CHECK(std::abs(x(p, 4)) <= kPi / 2 + kFrameTol);
+      CHECK(x.row(p).head<3>().norm() == Approx((s.row(p).head<3>() - g.row(0).head<3>()).norm()).margin(kFrameTol));
     }
   }
   // Canonical triples (|pitch| < pi/2) come back exactly as they were.
@@ -116,11 +116,11 @@ TEST_CASE("SE(3) Gamma/Phi round-trip for pick and place", "[skills][frames]") {
   const PointBatch cg = random_batch(rng, 200, world);
   const PointBatch again = lsp::skills::gamma_pick(lsp::skills::phi_pick(c, cg), cg);
   for (int p = 0; p < c.rows(); ++p)
-    for (int k = 0; k < 6; ++k) CHECK((k < 3 ? std::abs(again(p, k) - c(p, k)) : angle_gap(again(p, k), c(p, k))) < kTol);
+    for (int k = 0; k < 6; ++k) CHECK((k < 3 ? std::abs(again(p, k) - c(p, k)) : angle_gap(again(p, k), c(p, k))) < kFrameTol);
   // Gimbal lock: the rotation is still recovered.
   const Eigen::Matrix3d L = lsp::skills::rotation_rpy(0.4, kPi / 2, -0.3);
   const Eigen::Vector3d rpy = lsp::skills::rpy_of(L);
-  CHECK((lsp::skills::rotation_rpy(rpy(0), rpy(1), rpy(2)) - L).norm() < kTol);
+  CHECK((lsp::skills::rotation_rpy(rpy(0), rpy(1), rpy(2)) - L).norm() < kFrameTol);
 }
 
 TEST_CASE("pivot Gamma concatenates start and goal angles; Phi returns beta", "[skills][frames]") {
@@ -154,10 +154,10 @@ TEST_CASE("push dynamics are equivariant: the world motion does not depend on th
     s->step(x2, u, x2);
     const PointBatch w1 = lsp::skills::phi_push(x1, g1), w2 = lsp::skills::phi_push(x2, g2);
     for (int p = 0; p < w1.rows(); ++p) {
-      CHECK(w1(p, 0) == Approx(w2(p, 0)).margin(kTol));
-      CHECK(w1(p, 1) == Approx(w2(p, 1)).margin(kTol));
-      CHECK(angle_gap(w1(p, 2), w2(p, 2)) < kTol);
-      CHECK(x1(p, 4) == Approx(x2(p, 4)).margin(kTol));
+      CHECK(w1(p, 0) == Approx(w2(p, 0)).margin(kFrameTol));
+      CHECK(w1(p, 1) == Approx(w2(p, 1)).margin(kFrameTol));
+      CHECK(angle_gap(w1(p, 2), w2(p, 2)) < kFrameTol);
+      CHECK(x1(p, 4) == Approx(x2(p, 4)).margin(kFrameTol));
     }
   }
 }
