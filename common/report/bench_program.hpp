@@ -10,10 +10,13 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include "common/base/allocator.hpp"
+
 namespace lsp::report {
 
 inline int run_bench_program(const std::string& name, const std::string& description, const std::function<void(CLI::App&)>& add_commands,
                              int argc, char** argv) {
+  keep_freed_memory();
   spdlog::set_default_logger(spdlog::stderr_color_mt(name));
   CLI::App app{name + ": " + description + " (tables on stdout, progress on stderr)"};
   std::string log_level = "info";

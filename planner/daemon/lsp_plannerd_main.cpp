@@ -5,6 +5,7 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include "common/base/allocator.hpp"
 #include "planner/rpc/dispatcher.hpp"
 #include "planner/daemon/planner_methods.hpp"
 #include "planner/daemon/planner_state.hpp"
@@ -15,6 +16,7 @@
 
 int main(int argc, char** argv) {
   using namespace lsp::planner;
+  lsp::keep_freed_memory();
   CLI::App app{"lsp-plannerd: serves plans from the trained skill library as JSON-RPC 2.0 (one JSON object per "
                "line) on a Unix stream socket of mode 0600. SIGTERM/SIGINT: finish requests in flight, remove the "
                "socket, exit 0. SIGHUP: reload the store and the domains. Under systemd: accepts a socket-activated listening "

@@ -22,6 +22,7 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
+#include "common/base/allocator.hpp"
 #include "common/policy/skill_model.hpp"
 #include "common/skills/skill.hpp"
 #include "common/store/model_store.hpp"
@@ -288,6 +289,7 @@ int main(int argc, char** argv) {
     ::setenv("OMP_WAIT_POLICY", "passive", 1);
     ::execv("/proc/self/exe", argv);  // returns only on failure: then run with the default policy
   }
+  lsp::keep_freed_memory();
   CLI::App app{"lsp-train: trains the LSP skill library with TTPI into the model store, evaluates and inspects it."};
   app.require_subcommand(1);
 
