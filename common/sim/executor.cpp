@@ -147,6 +147,7 @@ bool Executor::transfer(const HandPose& target, double opening, bool grasp) {
   const PhysicsSpec& ph = sp.physics;
   const HandPose now = world_.hand();
   target_ = now;
+  ++transfers_;
   // Holding: the pads stay apart on something they touch (closed pads touching a face only push it).
   // What is held is let go before the move; closed pads are opened only once lifted clear (below),
   // since opening them on a face drives a pad into it.

@@ -94,6 +94,8 @@ class Executor {
   /// Trajectory samples so far, every sample_period_s of simulated time.
   const std::vector<Sample>& samples() const { return samples_; }
   double sample_period_s = 0.05;
+  /// Transfers made so far (a push's face switches, a pull's regrasps, ...).
+  int transfers() const { return transfers_; }
   /// "" or why the run ended early ("fault: ...", "stopped").
   const std::string& failure() const { return failure_; }
 
@@ -111,6 +113,7 @@ class Executor {
   double next_sample_ = 0.0;
   int substeps_ = 5;
   int step_ = 0;
+  int transfers_ = 0;
   std::string skill_;
   std::string failure_;
   HandPose target_;

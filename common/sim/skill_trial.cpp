@@ -34,10 +34,22 @@ std::vector<TrialOutcome> trial_skill(const skills::Skill& skill, const policy::
     const double t0 = world.time();
     ex.grip(st->fingers, kSettle_s);
     o.start = mapping.state(world, ex.truth(), st->goal);
+    // Polled every control period (before its command): tally the last period's clipping and contacts.
+    ex.set_stop([&] {
+      const SimWorld::Clipped& c = world.last_clipped();
+      ++o.periods;
+      o.clipped_reach += c.reach, o.clipped_box += c.box, o.clipped_speed += c.speed, o.clipped_rate += c.rate;
+      for (const std::string& k : world.touching_pairs()) ++o.contacts[k];
+      return false;
+    });
+    const int transfers0 = ex.transfers();
     const SegmentResult r = ex.run_segment(skill, policy, mapping, st->goal, horizon_s);
     o.success = r.success;
     o.end = r.end;
     o.sim_s = world.time() - t0;
+    o.final = mapping.state(world, ex.truth(), st->goal);
+    o.transfers = ex.transfers() - transfers0;
+    o.samples = ex.samples();
   }
   return out;
 }

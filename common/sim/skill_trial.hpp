@@ -5,12 +5,14 @@
 // closed-loop exactly as in plan execution until the segment settles or the horizon. The state as
 // staged is returned, so the caller can roll the skill's own model out from the same start.
 
+#include <map>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "common/policy/tt_policy.hpp"
+#include "common/sim/executor.hpp"
 #include "common/sim/scene.hpp"
 #include "common/skills/skill.hpp"
 
@@ -28,6 +30,17 @@ struct TrialOutcome {
   bool success = false;
   std::string end;
   double sim_s = 0.0;
+  /// The true skill state when the segment ended.
+  Eigen::VectorXd final;
+  /// What happened on the way (for looking at failures): control periods run, those whose hand
+  /// command was clipped (to the reach disc, the workspace box, the speed or the rate limit), the
+  /// transfers made, and per touching geom pair ("object|table", ...) the periods it touched.
+  int periods = 0;
+  int clipped_reach = 0, clipped_box = 0, clipped_speed = 0, clipped_rate = 0;
+  int transfers = 0;
+  std::map<std::string, int> contacts;
+  /// Trajectory samples of the object and the hand (20 Hz).
+  std::vector<Sample> samples;
 };
 
 /// Runs `skill` with `policy` from every row of `starts` (skill states), horizon_s simulated seconds

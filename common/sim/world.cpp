@@ -267,14 +267,21 @@ void SimWorld::command_hand(const HandPose& target, const Eigen::Matrix<double, 
   Eigen::Vector3d p = target.position;
   Eigen::Vector3d v = velocity.head<3>();
   // Reach disc around the base (planar), then the workspace box.
+  clipped_ = Clipped{};
   const double dx = p(0) - spec_.base_x, dy = p(1) - spec_.base_y, r = std::hypot(dx, dy);
   if (r > spec_.reach) {
     p(0) = spec_.base_x + dx * spec_.reach / r;
     p(1) = spec_.base_y + dy * spec_.reach / r;
+    clipped_.reach = true;
   }
-  for (int i = 0; i < 3; ++i) p(i) = std::clamp(p(i), spec_.hand_lo(i), spec_.hand_hi(i));
+  for (int i = 0; i < 3; ++i) {
+    const double c = std::clamp(p(i), spec_.hand_lo(i), spec_.hand_hi(i));
+    clipped_.box = clipped_.box || c != p(i);
+    p(i) = c;
+  }
   const double speed = v.norm();
-  if (speed > ph.max_speed) v *= ph.max_speed / speed;
+  if (speed > ph.max_speed) v *= ph.max_speed / speed, clipped_.speed = true;
+  clipped_.rate = std::abs(velocity(3)) > ph.max_rate || std::abs(velocity(4)) > ph.max_rate;
   const double q[5] = {p(0), p(1), p(2), target.yaw, target.pitch};
   const double qd[5] = {v(0), v(1), v(2), std::clamp(velocity(3), -ph.max_rate, ph.max_rate), std::clamp(velocity(4), -ph.max_rate, ph.max_rate)};
   for (int j = 0; j < 5; ++j) {
@@ -316,6 +323,19 @@ void SimWorld::scale_mass(double k) {
   }
   mj_setConst(m_, d_);
   mj_forward(m_, d_);
+}
+
+std::vector<std::string> SimWorld::touching_pairs() const {
+  std::vector<std::string> out;
+  for (int c = 0; c < d_->ncon; ++c) {
+    const mjContact& k = d_->contact[c];
+    if (k.dist >= 1e-3) continue;
+    const char* a = mj_id2name(m_, mjOBJ_GEOM, std::min(k.geom1, k.geom2));
+    const char* b = mj_id2name(m_, mjOBJ_GEOM, std::max(k.geom1, k.geom2));
+    std::string name = std::string(a ? a : "?") + "|" + (b ? b : "?");
+    if (std::find(out.begin(), out.end(), name) == out.end()) out.push_back(std::move(name));
+  }
+  return out;
 }
 
 double SimWorld::deepest_penetration() const {

@@ -8,6 +8,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -77,6 +78,12 @@ class SimWorld {
   /// Hand target and feed-forward velocity (x, y, z m/s, yaw, pitch rad/s), clipped to the workspace,
   /// the reach disc and max_speed / max_rate.
   void command_hand(const HandPose& target, const Eigen::Matrix<double, 5, 1>& velocity = Eigen::Matrix<double, 5, 1>::Zero());
+  /// What the last command_hand clipped: the target's position to the reach disc or the workspace
+  /// box, its feed-forward speed or rate to the limits.
+  struct Clipped {
+    bool reach = false, box = false, speed = false, rate = false;
+  };
+  const Clipped& last_clipped() const { return clipped_; }
   /// Finger target opening, m in [0, finger_open]; 0 squeezes with grip_force.
   void command_gripper(double opening_m);
   /// External force on the object's centre, N (world frame); zero to stop.
@@ -89,6 +96,9 @@ class SimWorld {
   void scale_friction(double factor);
   void scale_mass(double factor);
 
+  /// The geom pairs touching now (within 1 mm), as "a|b" with the names in the model's order (e.g.
+  /// "object|table", "object|pad_left").
+  std::vector<std::string> touching_pairs() const;
   /// Deepest penetration among the current contacts, m (0 when none overlaps).
   double deepest_penetration() const;
   /// Whether the object's box lies over the table top (its footprint inside the table's extent and on
@@ -110,6 +120,7 @@ class SimWorld {
   int obj_qpos_ = 0, obj_dof_ = 0, tool_qpos_ = -1, tool_dof_ = -1;
   int hand_qpos_[5] = {}, hand_dof_[5] = {}, finger_qpos_[2] = {};
   int act_pos_[5] = {}, act_vel_[5] = {}, act_finger_[2] = {};
+  Clipped clipped_;
   int obj_body_ = 0, hook_body_ = -1, obj_geom_ = 0, pad_geom_[2] = {}, hook_geom_[2] = {-1, -1};
 };
 

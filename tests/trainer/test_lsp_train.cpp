@@ -60,7 +60,7 @@ TEST_CASE("lsp-train exits 2 with a one-line message on bad input", "[lsp-train]
       {"evaluate push --steps 0" + store, "--steps: 0 is outside [1, 10000]"},
       {"evaluate push --tolerance 1" + store, "--tolerance: 1 is outside (0, 1)"},
       {"evaluate shove" + store, "unknown skill 'shove'"},
-      {"eval pivot --physics --failures f.csv" + store, "--failures is not used with --physics"},
+      {"eval pivot --trace t.csv" + store, "--trace is used with --physics only"},
       {"eval pivot --physics --starts 0" + store, "--starts = 0"},
   };
   for (const auto& c : cases) {
@@ -101,9 +101,18 @@ TEST_CASE("lsp-train trains, evaluates, lists and shows a tiny pivot model", "[l
   }
   // The same policy alone in MuJoCo, in the first domain running pivot (NPM, with its wall).
   const auto phys = dir.path() / "physics.json";
+  const auto pfail = dir.path() / "physics-failures.csv", ptrace = dir.path() / "physics-trace.csv";
   const std::string pcmd = std::string(LSP_TRAIN_BINARY) + " eval pivot --physics --starts 3 --format json --domains " LSP_DOMAINS_DIR + store +
-                           " >" + phys.string() + " 2>/dev/null";
+                           " --failures " + pfail.string() + " --trace " + ptrace.string() + " >" + phys.string() + " 2>/dev/null";
   REQUIRE(std::system(pcmd.c_str()) == 0);
+  // The failure table and the trajectories have their headers whether or not a start failed.
+  std::string header;
+  std::getline(std::ifstream(pfail) >> std::ws, header);
+  CHECK(header.rfind("start,start_beta,", 0) == 0);
+  CHECK(header.find(",end,") != std::string::npos);
+  CHECK(header.find(",contacts") != std::string::npos);
+  std::getline(std::ifstream(ptrace) >> std::ws, header);
+  CHECK(header.rfind("start,t,object_x,", 0) == 0);
   std::ifstream pf(phys);
   const std::string pj((std::istreambuf_iterator<char>(pf)), std::istreambuf_iterator<char>());
   for (const char* key : {"\"domain\":\"npm\"", "\"staged\":3", "\"physics_success\"", "\"analytic_success\"", "\"ends\""}) {

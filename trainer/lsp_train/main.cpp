@@ -181,10 +181,58 @@ int run_eval(const std::string& skill, const fs::path& store, std::optional<int>
   return 0;
 }
 
+// With --physics: one row per staged start that failed in MuJoCo or in the analytic model: the start
+// as staged, both outcomes, how the MuJoCo segment ended, both final states, and what happened on the
+// way (clipped hand commands, transfers, the periods each geom pair touched, "a|b:n" joined by ';').
+void write_physics_failures(const fs::path& file, const skills::Skill& skill, const trainer::PhysicsEvalResult& r) {
+  std::ofstream f(file);
+  if (!f) throw InputError("--failures: cannot write '" + file.string() + "'");
+  const tt::Grid& g = skill.state_grid();
+  f << "start,";
+  for (int k = 0; k < g.dims(); ++k) f << "start_" << g.axis(k).name() << ",";
+  f << "analytic_success,physics_success,end,sim_s,";
+  for (int k = 0; k < g.dims(); ++k) f << "final_" << g.axis(k).name() << ",";
+  for (int k = 0; k < g.dims(); ++k) f << "analytic_final_" << g.axis(k).name() << ",";
+  f << "periods,clipped_reach,clipped_box,clipped_speed,clipped_rate,transfers,contacts\n";
+  f.precision(9);
+  for (std::size_t i = 0; i < r.trials.size(); ++i) {
+    const sim::TrialOutcome& t = r.trials[i];
+    const bool a = i < r.analytic_ok.size() && r.analytic_ok[i];
+    if (a && t.success) continue;
+    f << i << ",";
+    for (int k = 0; k < g.dims(); ++k) f << t.start(k) << ",";
+    f << a << "," << t.success << "," << t.end << "," << t.sim_s << ",";
+    for (int k = 0; k < g.dims(); ++k) f << t.final(k) << ",";
+    for (int k = 0; k < g.dims(); ++k) f << r.analytic_final(static_cast<Eigen::Index>(i), k) << ",";
+    f << t.periods << "," << t.clipped_reach << "," << t.clipped_box << "," << t.clipped_speed << "," << t.clipped_rate << "," << t.transfers << ",";
+    std::string contacts;
+    for (const auto& [pair, n] : t.contacts) contacts += (contacts.empty() ? "" : ";") + pair + ":" + std::to_string(n);
+    f << contacts << "\n";
+  }
+  if (!f.flush()) throw InputError("--failures: writing '" + file.string() + "' failed");
+}
+
+// With --physics: the trajectory samples (20 Hz) of every start that failed in MuJoCo.
+void write_physics_trace(const fs::path& file, const trainer::PhysicsEvalResult& r) {
+  std::ofstream f(file);
+  if (!f) throw InputError("--trace: cannot write '" + file.string() + "'");
+  f << "start,t,object_x,object_y,object_z,object_roll,object_pitch,object_yaw,hand_x,hand_y,hand_z,hand_roll,hand_pitch,hand_yaw,tool_x,tool_y,tool_yaw\n";
+  f.precision(9);
+  for (std::size_t i = 0; i < r.trials.size(); ++i)
+    for (const sim::Sample& s : r.trials[i].samples) {
+      f << i << "," << s.t;
+      for (int k = 0; k < 6; ++k) f << "," << s.object(k);
+      for (int k = 0; k < 6; ++k) f << "," << s.hand(k);
+      for (int k = 0; k < 3; ++k) f << "," << s.tool(k);
+      f << "\n";
+    }
+  if (!f.flush()) throw InputError("--trace: writing '" + file.string() + "' failed");
+}
+
 // `eval SKILL --physics`: the policy alone in MuJoCo next to its analytic rollouts from the same starts.
 int run_physics_eval(const std::string& skill, const fs::path& store, const fs::path& domains, const std::string& domain,
                      std::optional<int> starts, std::optional<std::uint64_t> seed, std::optional<int> horizon, std::optional<double> fraction,
-                     const std::string& format, int threads) {
+                     const std::string& format, int threads, const std::string& failures, const std::string& trace) {
   check_skill(skill, false);
   set_threads(threads);
   if (format != "text" && format != "json") throw InputError("--format = '" + format + "' is not allowed; allowed: text, json");
@@ -207,6 +255,8 @@ int run_physics_eval(const std::string& skill, const fs::path& store, const fs::
   c.start_fraction = fraction.value_or(stored.start_fraction);
   c.horizon_steps = horizon.value_or(stored.rollout.steps);
   const trainer::PhysicsEvalResult r = trainer::physics_eval(m, c);
+  if (!failures.empty()) write_physics_failures(failures, *m.skill, r);
+  if (!trace.empty()) write_physics_trace(trace, r);
   if (format == "json") {
     nlohmann::json ends = nlohmann::json::object();
     for (const auto& [k, v] : r.ends) ends[k] = v;
@@ -344,7 +394,11 @@ int main(int argc, char** argv) {
                    "Draw starts and pairs from the centred fraction of every continuous state axis; (0, 1] (default: the stored one, 1 = the whole domain)");
   eval->add_option("--format", format, "Output: text or json")->capture_default_str();
   std::string failures;
-  eval->add_option("--failures", failures, "Write the starts that failed and their final states to this CSV file (state axes in their units)");
+  eval->add_option("--failures", failures,
+                   "Write the starts that failed and their final states to this CSV file (state axes in their units); with --physics the "
+                   "staged starts that failed in MuJoCo or in the model, with how the segment ended, clipped hand commands, transfers and contacts");
+  std::string trace;
+  eval->add_option("--trace", trace, "With --physics: write the trajectories (20 Hz object, hand and hook poses) of the starts that failed in MuJoCo to this CSV file");
   eval->add_option("--threads", threads, "OpenMP threads; 0 = all cores; [0, 1024]")->capture_default_str();
   bool physics = false;
   fs::path domains_dir = "models/domains";
@@ -409,8 +463,8 @@ int main(int argc, char** argv) {
       req.top_k = top_k;
       return run_train(train_names, store, req, threads);
     }
-    if (*eval && physics && !failures.empty()) throw InputError("--failures is not used with --physics (it lists analytic rollouts' failures)");
-    if (*eval && physics) return run_physics_eval(skill, store, domains_dir, physics_domain, starts, seed, horizon, fraction, format, threads);
+    if (*eval && !physics && !trace.empty()) throw InputError("--trace is used with --physics only");
+    if (*eval && physics) return run_physics_eval(skill, store, domains_dir, physics_domain, starts, seed, horizon, fraction, format, threads, failures, trace);
     if (*eval) return run_eval(skill, store, starts, pairs, seed, horizon, fraction, format, threads, failures);
     if (*evaluate) {
       reeval.steps = reeval_steps;

@@ -45,13 +45,17 @@ PhysicsEvalResult physics_eval(const policy::SkillModel& model, const PhysicsEva
   constexpr int kDraws = 50;
   PhysicsEvalResult r;
   r.domain = c.domain.filename().string();
-  std::vector<sim::TrialOutcome> trials;
+  std::vector<sim::TrialOutcome>& trials = r.trials;
   auto last = t0;
   while (static_cast<int>(trials.size()) < c.starts && r.drawn < kDraws * c.starts) {
     const tt::PointBatch start = sample_states(skill.state_grid(), 1, c.start_fraction, rng);
     ++r.drawn;
     sim::TrialOutcome one = sim::trial_skill(skill, pol, scene, start, horizon_s).front();
-    if (one.staged) trials.push_back(std::move(one));
+    if (one.staged) {
+      // Keep the trajectory of failures only (a few MB over 200 starts otherwise).
+      if (one.success) one.samples.clear();
+      trials.push_back(std::move(one));
+    }
     const auto now = std::chrono::steady_clock::now();
     if (std::chrono::duration<double>(now - last).count() > 5.0) {
       const double el = std::chrono::duration<double>(now - t0).count();
@@ -76,8 +80,10 @@ PhysicsEvalResult physics_eval(const policy::SkillModel& model, const PhysicsEva
     rc.steps = c.horizon_steps;
     const policy::RolloutResult analytic = policy::rollout(skill, pol, staged, rc);
     int a = 0, m = 0;
+    r.analytic_final = analytic.final_state;
     for (std::size_t k = 0; k < which.size(); ++k) {
       const bool ao = analytic.success(static_cast<Eigen::Index>(k)), mo = trials[which[k]].success;
+      r.analytic_ok.push_back(ao);
       a += ao, m += mo;
       r.analytic_only += ao && !mo;
       r.physics_only += mo && !ao;

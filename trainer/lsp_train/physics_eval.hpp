@@ -7,8 +7,10 @@
 #include <filesystem>
 #include <map>
 #include <string>
+#include <vector>
 
 #include "common/policy/skill_model.hpp"
+#include "common/sim/skill_trial.hpp"
 
 namespace lsp::trainer {
 
@@ -38,6 +40,10 @@ struct PhysicsEvalResult {
   int analytic_only = 0, physics_only = 0;
   double sim_s = 0.0;
   double seconds = 0.0;
+  /// Per staged start: the trial in MuJoCo, and the analytic rollout's success and final state.
+  std::vector<sim::TrialOutcome> trials;
+  std::vector<bool> analytic_ok;
+  tt::PointBatch analytic_final;
 };
 
 /// The domain folder under `domains` whose geometry.json has an operator running `skill` (the first
