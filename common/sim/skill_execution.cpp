@@ -294,10 +294,34 @@ class WallPivotExecution final : public SkillExecution {
   }
 };
 
+// The roll-pitch-yaw triple of R nearest roll 0. R has two, (r, p, y) with |p| <= pi/2 (rpy_of) and
+// (r + pi, pi - p, y + pi); the hand cannot roll, so of a hand pose in a frame whose z axis is vertical
+// (a top grasp) the realisable one is the roll-free one: Rz(y) Ry(p) with p anywhere in (-pi, pi].
+// rpy_of's, with its roll near pi for a hand pitched beyond pi/2, asks the policy for a half turn of
+// roll the hand cannot make (it then stalls with the roll at pi). At |p| = pi/2 only y -+ r is
+// defined (Rz(y) Ry(+-pi/2) Rx(r) = Rz(y -+ r) Ry(+-pi/2)): the roll goes into the yaw.
+Eigen::Vector3d rpy_low_roll(const Eigen::Matrix3d& R) {
+  Eigen::Vector3d a = skills::rpy_of(R);
+  const Eigen::Vector3d b(skills::wrap_angle(a(0) + kPi), skills::wrap_angle((a(1) >= 0 ? kPi : -kPi) - a(1)), skills::wrap_angle(a(2) + kPi));
+  if (std::abs(b(0)) < std::abs(a(0))) a = b;
+  if (std::abs(std::cos(a(1))) < 1e-9) {
+    a(2) = skills::wrap_angle(a(2) - (a(1) > 0 ? 1.0 : -1.0) * a(0));
+    a(0) = 0.0;
+  }
+  return a;
+}
+
+// The hand pose in the goal frame, its orientation the triple nearest roll 0 (rpy_low_roll).
+skills::Pose6 hand_in_goal(const skills::Pose6& hand, const skills::Pose6& goal) {
+  skills::Pose6 rel = skills::se3_in_frame(hand, goal);
+  rel.tail<3>() = rpy_low_roll(skills::rotation_rpy(goal(3), goal(4), goal(5)).transpose() * skills::rotation_rpy(hand(3), hand(4), hand(5)));
+  return rel;
+}
+
 class HandPoseExecution final : public SkillExecution {
  public:
   Eigen::VectorXd state(const SimWorld&, const Observation& o, const SegmentGoal& g) const override {
-    return skills::se3_in_frame(o.hand.pose6(), hand_goal(o, g));
+    return hand_in_goal(o.hand.pose6(), hand_goal(o, g));
   }
 
   Command command(const SimWorld&, const Observation& o, const SegmentGoal& g, const Eigen::VectorXd& s, const Eigen::VectorXd& u,
@@ -308,7 +332,7 @@ class HandPoseExecution final : public SkillExecution {
     const skills::Pose6 goal = hand_goal(o, g);
     const bool near = (target.position - o.hand.position).norm() < 0.02 && std::abs(target.yaw - o.hand.yaw) < 0.1 &&
                       std::abs(target.pitch - o.hand.pitch) < 0.1;
-    const skills::Pose6 from = near ? skills::se3_in_frame(target.pose6(), goal) : skills::Pose6(s);
+    const skills::Pose6 from = near ? hand_in_goal(target.pose6(), goal) : skills::Pose6(s);
     const skills::Pose6 next = skills::se3_from_frame(skills::Pose6(from + dt * u), goal);
     Command cmd;
     cmd.target = hand_pose_from(next.head<3>(), skills::rotation_rpy(next(3), next(4), next(5)), o.hand);

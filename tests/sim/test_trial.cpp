@@ -64,3 +64,28 @@ TEST_CASE("pull tried alone: staged starts reach the goal, starts off the table 
   const policy::PolicyFunction still = [](const tt::PointBatch& x, tt::PointBatch& u) { u = tt::PointBatch::Zero(x.rows(), 1); };
   CHECK_FALSE(sim::trial_skill(*pivot, still, open, b, 1.0).front().staged);
 }
+
+TEST_CASE("pick tried alone from a hand pitched beyond a quarter turn: the state is the roll-free one, and the goal is reached", "[sim]") {
+  // A hand pitched by more than pi/2 (pads up) has roll-pitch-yaw triples (pi, pi - p, y + pi) and
+  // (0, p, y); the hand has no roll joint, so only the second can be regulated away.
+  const sim::SceneSpec pm = sim::domain_scene_file(LSP_DOMAINS_DIR "/pm/geometry.json");
+  const auto pick = skills::skill_record("pick").make(nlohmann::json::object());
+  const policy::PolicyFunction proportional6 = [&](const tt::PointBatch& x, tt::PointBatch& u) {
+    u.resize(x.rows(), pick->action_grid().dims());
+    for (Eigen::Index p = 0; p < x.rows(); ++p)
+      for (int k = 0; k < 6; ++k)
+        u(p, k) = std::clamp(-2.0 * x(p, k), pick->action_grid().axis(k).lo(), pick->action_grid().axis(k).hi());
+  };
+  tt::PointBatch starts(2, 6);
+  starts << 0.1, -0.1, 0.2, 0.0, 2.5, 0.4,  //
+      -0.1, 0.05, 0.25, 0.0, -2.2, -1.0;
+  const std::vector<sim::TrialOutcome> r = sim::trial_skill(*pick, proportional6, pm, starts, 15.0);
+  for (int i = 0; i < 2; ++i) {
+    INFO("start " << i << " ended " << r[i].end);
+    REQUIRE(r[i].staged);
+    // Staged as drawn: the pitch beyond pi/2 kept, no roll (to the hand's settling, well under 1e-2).
+    CHECK(std::abs(r[i].start(3)) < 1e-2);
+    CHECK(std::abs(r[i].start(4) - starts(i, 4)) < 1e-2);
+    CHECK(r[i].success);
+  }
+}
