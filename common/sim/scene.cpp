@@ -3,6 +3,9 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
+
+#include "common/skills/push.hpp"
 
 namespace lsp::sim {
 namespace {
@@ -31,7 +34,46 @@ std::string box_inertia(double m, const Eigen::Vector3d& h) {
   return v3(m * (y + z) / 12.0, m * (x + z) / 12.0, m * (x + y) / 12.0);
 }
 
+// The object's support feet: on each of its six faces a 4 x 4 grid of small spheres standing
+// kFootProud out of the face, so that whichever face it rests on, the table carries it at 16 points
+// spread over that face rather than at the 4 corners MuJoCo's box-on-box contact finds. The friction
+// torque about the vertical of a pressure at the corners is that of a ring at the half diagonal
+// (limit-surface constant 0.085 m for the 0.12 m box), about twice that of the uniform pressure the
+// push model assumes (limit_surface_c, 0.046 m): an offset push turned the box half as fast as the
+// model and the pusher slid off its cone's edge. The grid is scaled so that its points' mean
+// distance from the face centre is the uniform pressure's constant.
+constexpr double kFootRadius = 0.002, kFootProud = 5e-4;
+constexpr int kFeetPerSide = 4;
+
+std::vector<Eigen::Vector3d> support_feet(const Eigen::Vector3d& half) {
+  std::vector<Eigen::Vector3d> out;
+  for (int axis = 0; axis < 3; ++axis) {
+    const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+    // Cell centres of a kFeetPerSide grid over the face, as fractions of the half sides.
+    std::vector<double> f;
+    for (int i = 0; i < kFeetPerSide; ++i) f.push_back((2.0 * i + 1.0) / kFeetPerSide - 1.0);
+    double mean = 0.0;
+    for (double a : f)
+      for (double b : f) mean += std::hypot(a * half(u), b * half(v));
+    mean /= static_cast<double>(f.size() * f.size());
+    const double k = skills::limit_surface_c(2.0 * half(u), 2.0 * half(v)) / mean;
+    for (double sign : {-1.0, 1.0})
+      for (double a : f)
+        for (double b : f) {
+          Eigen::Vector3d p = Eigen::Vector3d::Zero();
+          p(axis) = sign * (half(axis) + kFootProud - kFootRadius);
+          p(u) = k * a * half(u);
+          p(v) = k * b * half(v);
+          out.push_back(p);
+        }
+  }
+  return out;
+}
+
 }  // namespace
+
+int object_feet(const SceneSpec&) { return 6 * kFeetPerSide * kFeetPerSide; }
+double object_foot_proud() { return kFootProud; }
 
 Eigen::Vector3d pad_half_size(const SceneSpec& spec) { return {0.01, 0.5 * spec.pusher_radius, 0.02}; }
 
@@ -73,6 +115,10 @@ std::string mjcf(const SceneSpec& s) {
   x << "      <freejoint name=\"object\"/>\n";
   x << "      <inertial pos=\"0 0 0\" mass=\"" << num(p.object_mass_kg) << "\" diaginertia=\"" << box_inertia(p.object_mass_kg, oh) << "\"/>\n";
   x << "      <geom name=\"object\" type=\"box\" size=\"" << v3(oh(0), oh(1), oh(2)) << "\" rgba=\"0.2 0.5 0.8 1\"/>\n";
+  const std::vector<Eigen::Vector3d> feet = support_feet(oh);
+  for (std::size_t i = 0; i < feet.size(); ++i)
+    x << "      <geom name=\"" << names::kObjectFoot << i << "\" type=\"sphere\" size=\"" << num(kFootRadius) << "\" pos=\""
+      << v3(feet[i](0), feet[i](1), feet[i](2)) << "\" rgba=\"0.2 0.5 0.8 1\"/>\n";
   x << "    </body>\n";
   if (s.has_tool) {
     const double ht = 0.5 * s.hook_thickness, hh = 0.5 * s.hook_height;
@@ -125,6 +171,10 @@ std::string mjcf(const SceneSpec& s) {
   const char* pads[2] = {"pad_left", "pad_right"};
   pair("object", "table", p.friction_table_object, 3);
   pair("object", "floor", p.friction_table_object, 3);
+  for (std::size_t i = 0; i < feet.size(); ++i) {
+    pair(names::kObjectFoot + std::to_string(i), "table", p.friction_table_object, 3);
+    pair(names::kObjectFoot + std::to_string(i), "floor", p.friction_table_object, 3);
+  }
   if (s.has_wall) pair("object", "wall", p.friction_object_wall, 3);
   for (const char* pd : pads) {
     pair("object", pd, p.friction_finger_object, 4);

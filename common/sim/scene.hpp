@@ -42,6 +42,8 @@ struct SceneSpec {
 /// Names of the bodies, joints and geoms the model defines (what SimWorld looks up).
 namespace names {
 inline constexpr const char* kObject = "object";
+/// The object's support feet are geoms kObjectFoot0, kObjectFoot1, ... (see object_feet).
+inline constexpr const char* kObjectFoot = "object_foot";
 inline constexpr const char* kHook = "hook";
 inline constexpr const char* kHandJoints[5] = {"hand_x", "hand_y", "hand_z", "hand_yaw", "hand_pitch"};
 inline constexpr const char* kFingers[2] = {"finger_left", "finger_right"};
@@ -50,6 +52,14 @@ inline constexpr const char* kFingers[2] = {"finger_left", "finger_right"};
 /// The MJCF document of the scene. Throws std::invalid_argument naming a non-positive size or an
 /// empty table.
 std::string mjcf(const SceneSpec& spec);
+
+/// How many support feet the object has: on each face a grid of small spheres standing
+/// object_foot_proud() m out of it, in the object-table and object-floor contacts, so that the table
+/// carries the object spread over the face it rests on as the push model's uniform pressure (limit
+/// surface) assumes, not at its four corners. The grid's mean distance from the face centre is the
+/// uniform pressure's limit-surface constant (skills::limit_surface_c).
+int object_feet(const SceneSpec& spec);
+double object_foot_proud();
 
 /// Pad half sizes (along the hand x, y, z axes), m: y is half of pusher_radius, so that the two closed
 /// pads form a pusher pusher_radius thick on each side of the grasp point.

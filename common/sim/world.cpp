@@ -332,7 +332,12 @@ std::vector<std::string> SimWorld::touching_pairs() const {
     if (k.dist >= 1e-3) continue;
     const char* a = mj_id2name(m_, mjOBJ_GEOM, std::min(k.geom1, k.geom2));
     const char* b = mj_id2name(m_, mjOBJ_GEOM, std::max(k.geom1, k.geom2));
-    std::string name = std::string(a ? a : "?") + "|" + (b ? b : "?");
+    // The object's support feet count as one.
+    const auto named = [](const char* n) {
+      const std::string s = n ? n : "?";
+      return s.rfind(names::kObjectFoot, 0) == 0 ? std::string(names::kObjectFoot) : s;
+    };
+    std::string name = named(a) + "|" + named(b);
     if (std::find(out.begin(), out.end(), name) == out.end()) out.push_back(std::move(name));
   }
   return out;
