@@ -118,13 +118,13 @@ bool Executor::grip(double opening, double wait_s) {
   return true;
 }
 
-bool Executor::move_straight(const HandPose& to, double speed) {
+bool Executor::move_straight(const HandPose& to, double speed, double turn_rate) {
   const double dt = world_.spec().physics.control_period_s;
   const HandPose from = target_;
-  const double rate = world_.spec().physics.max_rate;
+  const double rate = turn_rate > 0 ? turn_rate : 0.5 * world_.spec().physics.max_rate;
   const double dist = (to.position - from.position).norm();
   const double turn = std::max(std::abs(to.yaw - from.yaw), std::abs(to.pitch - from.pitch));
-  const double duration = std::max(dist / speed, turn / (0.5 * rate));
+  const double duration = std::max(dist / speed, turn / rate);
   const int n = std::max(1, static_cast<int>(std::ceil(duration / dt)));
   Eigen::Matrix<double, 5, 1> v;
   v << (to.position - from.position) / (n * dt), (to.yaw - from.yaw) / (n * dt), (to.pitch - from.pitch) / (n * dt);
@@ -199,6 +199,15 @@ bool Executor::transfer(const HandPose& target, double opening, bool grasp) {
   return true;
 }
 
+bool Executor::move_through(const std::vector<HandPose>& via, const HandPose& target) {
+  const PhysicsSpec& ph = world_.spec().physics;
+  target_ = world_.hand();
+  ++transfers_;
+  for (const HandPose& h : via)
+    if (!move_straight(h, ph.max_speed, ph.max_rate)) return false;
+  return move_straight(target, ph.max_speed, ph.max_rate);
+}
+
 SegmentResult Executor::run_segment(const skills::Skill& skill, const policy::PolicyFunction& policy, const SkillExecution& mapping,
                                     const SegmentGoal& goal, double horizon_s) {
   SegmentResult r;
@@ -238,7 +247,9 @@ SegmentResult Executor::run_segment(const skills::Skill& skill, const policy::Po
     }
     policy(x, u);
     const Command cmd = mapping.command(world_, obs, goal, s, u.row(0).transpose(), dt, target_);
-    const bool going = cmd.transfer ? transfer(cmd.target, cmd.opening, cmd.grasp) : advance(cmd.target, cmd.velocity);
+    const bool going = !cmd.transfer        ? advance(cmd.target, cmd.velocity)
+                       : !cmd.via.empty() ? move_through(cmd.via, cmd.target)
+                                          : transfer(cmd.target, cmd.opening, cmd.grasp);
     if (!going) {
       r.end = failure_;
       break;

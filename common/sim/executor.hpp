@@ -81,6 +81,9 @@ class Executor {
   /// Transfer to `target`: opening >= 0 sets the fingers during the move (releasing first when they
   /// hold something), < 0 keeps them (carrying); grasp closes them at the end. False on a fault/stop.
   bool transfer(const HandPose& target, double opening, bool grasp);
+  /// Moves through `via` and on to `target` without lifting (the fingers as they are), turning at the
+  /// full rate limit. False on a fault/stop.
+  bool move_through(const std::vector<HandPose>& via, const HandPose& target);
   /// Sets the gripper and waits `wait_s` with the hand still.
   bool grip(double opening, double wait_s);
 
@@ -102,7 +105,7 @@ class Executor {
  private:
   // One control period with this command (clipped by the world); false when the run must end.
   bool advance(const HandPose& target, const Eigen::Matrix<double, 5, 1>& velocity);
-  bool move_straight(const HandPose& to, double speed);
+  bool move_straight(const HandPose& to, double speed, double turn_rate = -1.0);
 
   SimWorld& world_;
   Perturbation pert_;

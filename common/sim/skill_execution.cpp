@@ -99,6 +99,7 @@ class PusherFaceExecution final : public SkillExecution {
       cmd.target.yaw = closing_yaw(phi, o.hand.yaw);
       cmd.target.pitch = 0.0;
       cmd.transfer = true;
+      cmd.via = around(w, o, B, c, f, py, cmd.target.yaw);
       return cmd;
     }
     const Eigen::Vector2d v = u(0) * n + u(1) * t;
@@ -134,6 +135,59 @@ class PusherFaceExecution final : public SkillExecution {
     double gap = 0.0, p_y = 0.0;
     int face = 0;
   };
+  // A face switch of a pusher that is at the object (at its mid-height, near a face): the pusher goes
+  // round the object in the plane, on the rectangle `m` outside its faces (the closed pads' footprint,
+  // turning at any point of it, clears the object by 1 cm), the shorter way that does not meet the
+  // wall, and turns to the new face's closing yaw on the first leg. Empty (lift, move, lower instead)
+  // when the hand is not at the object or both ways meet the wall. The model's face switch takes no
+  // time; lifting over the object took about 3.5 s a switch, and a push's policy switches faces
+  // several times (the rotation in place).
+  static std::vector<HandPose> around(const SimWorld& w, const Observation& o, const Eigen::Vector3d& B, const Contact& c, int f, double py,
+                                      double yaw) {
+    const SceneSpec& sp = w.spec();
+    const Eigen::Vector3d pad = pad_half_size(sp);
+    const double reach = std::hypot(pad(0), 2.0 * pad(1));
+    const double m = reach + 0.01;
+    const double X = 0.5 * sp.object_size(0) + m, Y = 0.5 * sp.object_size(1) + m;
+    const Eigen::Vector3d r = skills::se2_in_frame(Eigen::Vector3d(o.hand.position(0), o.hand.position(1), 0.0), B);
+    const bool at_object = std::abs(o.hand.position(2) - o.object(2)) < 0.015 && std::abs(r(0)) < X + 0.03 && std::abs(r(1)) < Y + 0.03 &&
+                           c.gap < 0.04;
+    if (!at_object || c.face == f) return {};
+    // Side k of the rectangle: its fixed coordinate (face 0: x = -X, 1: y = -Y, 2: x = X, 3: y = Y).
+    const auto on_side = [&](int k, Eigen::Vector2d p) {
+      if (k % 2 == 0) p(0) = k == 0 ? -X : X;
+      else p(1) = k == 1 ? -Y : Y;
+      return p;
+    };
+    const auto world = [&](const Eigen::Vector2d& p, double hand_yaw) {
+      const double cs = std::cos(B(2)), sn = std::sin(B(2));
+      HandPose h;
+      h.position << B(0) + cs * p(0) - sn * p(1), B(1) + sn * p(0) + cs * p(1), o.object(2);
+      h.yaw = hand_yaw;
+      return h;
+    };
+    // Where the pusher enters the new side: at p_y along face f.
+    const double a = f * kHalfPi;
+    const Eigen::Vector2d t(-std::sin(a), std::cos(a));
+    const Eigen::Vector2d in = on_side(f, py * t);
+    std::vector<HandPose> best;
+    double best_len = 1e300;
+    for (int dir : {1, -1}) {
+      std::vector<Eigen::Vector2d> pts{on_side(c.face, r.head<2>())};
+      for (int k = c.face; k != f; k = (k + dir + 4) % 4) pts.push_back(on_side((k + dir + 4) % 4, on_side(k, Eigen::Vector2d::Zero())));
+      pts.push_back(in);
+      std::vector<HandPose> via;
+      double len = (pts.front() - r.head<2>()).norm();
+      bool clear = true;
+      for (std::size_t i = 0; i < pts.size(); ++i) {
+        via.push_back(world(pts[i], i == 0 ? o.hand.yaw : yaw));
+        if (i > 0) len += (pts[i] - pts[i - 1]).norm();
+        if (sp.has_wall && via.back().position(1) + reach > sp.wall_y) clear = false;
+      }
+      if (clear && len < best_len) best = std::move(via), best_len = len;
+    }
+    return best;
+  }
   static double half_depth(const SimWorld& w, int f) { return 0.5 * w.spec().object_size(f % 2 == 0 ? 0 : 1); }
   static double half_width(const SimWorld& w, int f) { return 0.5 * w.spec().object_size(f % 2 == 0 ? 1 : 0); }
   // The pusher (grasp point) in the frame of the face it is most behind.

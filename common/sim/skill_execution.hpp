@@ -52,6 +52,9 @@ struct Command {
   bool transfer = false;
   double opening = -1.0;
   bool grasp = false;
+  /// With `transfer`: instead of lifting, move through these poses in the plane and then to `target`
+  /// (a pusher going round the object to another face).
+  std::vector<HandPose> via;
 };
 
 class SkillExecution {

@@ -97,8 +97,9 @@ TEST_CASE("a short push in MuJoCo moves the box as the quasi-static pusher-slide
   const double dx = end(0) - start(0), dy = end(1) - start(1), dth = skills::wrap_angle(end(5) - start(5));
 
   // The analytic motion brackets: the pressure under the box lies between uniform (limit-surface
-  // constant c of the square) and concentrated at its four corners (MuJoCo's box-on-box contacts, c =
-  // the corner distance); the contact point lies within the closed pads' half width of p_y.
+  // constant c of the square, which the grid of support feet is scaled to) and concentrated at its
+  // four corners (c = the corner distance, what box-on-box contacts give without the feet); the
+  // contact point lies within the closed pads' half width of p_y.
   const double mu = 0.3;  // the skill model's pusher friction (sticking here for both brackets)
   double hd_lo = 1e9, hd_hi = -1e9, th_lo = 1e9, th_hi = -1e9, dist = 0.0;
   for (double c : {skills::limit_surface_c(0.12, 0.12), std::hypot(0.06, 0.06)})
@@ -307,4 +308,44 @@ TEST_CASE("a hook carried by its handle's end clears a block it passes over, dro
   REQUIRE(ex.transfer(there, -1.0, false));
   // Untouched: the block where it was, up to the contact softness (solimp width 1 mm).
   CHECK((w.object_pose().head<3>() - block.head<3>()).norm() <= 1e-3);
+}
+
+TEST_CASE("a pusher switching to another face goes round the box in the plane without touching it", "[sim]") {
+  // The push model's face switch takes no time; lifting over the box took seconds a switch. Round
+  // the box at its mid-height, the closed pads clear it: it does not move.
+  sim::SceneSpec s = box_scene();
+  sim::SimWorld w(s);
+  skills::Pose6 o;
+  o << 0.5, 0.0, 0.5 * s.object_size(2), 0.0, 0.0, 0.4;
+  w.set_object_pose(o);
+  const sim::SkillExecution& push = sim::skill_execution("push");
+  sim::SegmentGoal g;
+  g.planar << 0.6, 0.0, 0.0;
+  // The pusher touching face 0 (the box's -x face) at p_y = 0.02.
+  const double c = std::cos(o(5)), sn = std::sin(o(5)), back = 0.5 * s.object_size(0) + s.pusher_radius;
+  sim::HandPose h;
+  h.position << o(0) - back * c - 0.02 * sn, o(1) - back * sn + 0.02 * c, o(2);
+  h.yaw = o(5) - 0.5 * kPi;
+  w.set_hand(h, 0.0);
+  sim::Executor ex(w, sim::Perturbation{});
+  ex.grip(0.0, 0.2);
+  for (int face : {1, 2, 3}) {
+    const sim::Observation obs = ex.truth();
+    const Eigen::VectorXd state = push.state(w, obs, g);
+    REQUIRE(state(5) == Approx(face == 1 ? 0 : face - 1));
+    const sim::Command cmd = push.command(w, obs, g, state, Eigen::Vector3d(0.05, 0.0, face), s.physics.control_period_s, obs.hand);
+    REQUIRE(cmd.transfer);
+    REQUIRE_FALSE(cmd.via.empty());
+    double lowest = 1e9, highest = -1e9;
+    for (const sim::HandPose& v : cmd.via) lowest = std::min(lowest, v.position(2)), highest = std::max(highest, v.position(2));
+    CHECK(highest - lowest <= 1e-12);
+    REQUIRE(ex.move_through(cmd.via, cmd.target));
+    // At the new face, in the plane, and the box where it was (within the contacts' softness, 1 mm).
+    const Eigen::VectorXd after = push.state(w, ex.truth(), g);
+    CHECK(after(5) == face);
+    CHECK(after(3) <= 0.01);
+    CHECK((w.object_pose().head<2>() - o.head<2>()).norm() <= 1e-3);
+    CHECK(std::abs(skills::wrap_angle(w.object_pose()(5) - o(5))) <= 1e-2);
+    for (const std::string& p : w.touching_pairs()) CHECK(p.find("pad") == std::string::npos);
+  }
 }
