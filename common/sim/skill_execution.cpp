@@ -349,11 +349,8 @@ class WallPivotExecution final : public SkillExecution {
 };
 
 // The roll-pitch-yaw triple of R nearest roll 0. R has two, (r, p, y) with |p| <= pi/2 (rpy_of) and
-// (r + pi, pi - p, y + pi); the hand cannot roll, so of a hand pose in a frame whose z axis is vertical
-// (a top grasp) the realisable one is the roll-free one: Rz(y) Ry(p) with p anywhere in (-pi, pi].
-// rpy_of's, with its roll near pi for a hand pitched beyond pi/2, asks the policy for a half turn of
-// roll the hand cannot make (it then stalls with the roll at pi). At |p| = pi/2 only y -+ r is
-// defined (Rz(y) Ry(+-pi/2) Rx(r) = Rz(y -+ r) Ry(+-pi/2)): the roll goes into the yaw.
+// (r + pi, pi - p, y + pi); at |p| = pi/2 only y -+ r is defined (Rz(y) Ry(+-pi/2) Rx(r) =
+// Rz(y -+ r) Ry(+-pi/2)): the roll goes into the yaw.
 Eigen::Vector3d rpy_low_roll(const Eigen::Matrix3d& R) {
   Eigen::Vector3d a = skills::rpy_of(R);
   const Eigen::Vector3d b(skills::wrap_angle(a(0) + kPi), skills::wrap_angle((a(1) >= 0 ? kPi : -kPi) - a(1)), skills::wrap_angle(a(2) + kPi));
@@ -365,10 +362,17 @@ Eigen::Vector3d rpy_low_roll(const Eigen::Matrix3d& R) {
   return a;
 }
 
-// The hand pose in the goal frame, its orientation the triple nearest roll 0 (rpy_low_roll).
+// The hand pose in the goal frame. In a goal frame whose z axis is (nearly) vertical, a top grasp or
+// placement, the hand's poses (no roll joint: Rz(yaw) Ry(pitch)) are the roll-free triples Rz(y) Ry(p),
+// p anywhere in (-pi, pi]; rpy_of's triple of a hand pitched beyond pi/2 has its roll near pi instead,
+// which asks the policy for a half turn of roll the hand cannot make (it stalled there). So there
+// the triple nearest roll 0 (rpy_low_roll). Elsewhere (a side grasp: the goal's z axis horizontal)
+// a roll in the goal frame is a turn the hand can make, and rpy_of's triple is kept.
 skills::Pose6 hand_in_goal(const skills::Pose6& hand, const skills::Pose6& goal) {
   skills::Pose6 rel = skills::se3_in_frame(hand, goal);
-  rel.tail<3>() = rpy_low_roll(skills::rotation_rpy(goal(3), goal(4), goal(5)).transpose() * skills::rotation_rpy(hand(3), hand(4), hand(5)));
+  const Eigen::Matrix3d Rg = skills::rotation_rpy(goal(3), goal(4), goal(5));
+  constexpr double kVertical = 0.9;  // the goal's z axis within about 25 degrees of vertical
+  if (Rg(2, 2) >= kVertical) rel.tail<3>() = rpy_low_roll(Rg.transpose() * skills::rotation_rpy(hand(3), hand(4), hand(5)));
   return rel;
 }
 
