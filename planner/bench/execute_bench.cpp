@@ -11,6 +11,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -28,6 +29,7 @@
 #include "planner/bench/benchmark_data.hpp"
 #include "planner/bench/commands.hpp"
 #include "planner/core/planner.hpp"
+#include "planner/execution/execute_request.hpp"
 #include "planner/execution/plan_execution.hpp"
 #include "planner/execution/scene_from_geometry.hpp"
 
@@ -55,6 +57,8 @@ struct ExecuteBenchConfig {
   double horizon_s = 20.0;
   std::string format = "md";
   std::filesystem::path rows_dir = "out/execute_bench";
+  /// Where each missed execution is written whole (steps, replans, trajectory) as JSON; empty: not.
+  std::filesystem::path failures_dir;
 };
 
 const std::vector<std::string>& condition_names() {
@@ -185,6 +189,15 @@ void run_domain(const ExecuteBenchConfig& cfg, const PlanningDomain& d, const Sk
         const double cpu = process_cpu_ms() - cpu0;
         rows.add(row_of(d.name, i, c, on, sol, &r, cpu), true);
         ++done_now;
+        if (!r.success && !cfg.failures_dir.empty()) {
+          std::filesystem::create_directories(cfg.failures_dir);
+          nlohmann::json j = execution_to_json(r, d.geometry);
+          j["target"] = std::vector<double>(target.value.data(), target.value.data() + target.value.size());
+          j["push_force"] = {ec.perturbation.push_force_n(0), ec.perturbation.push_force_n(1), ec.perturbation.push_force_n(2)};
+          j["push_start"] = ec.perturbation.push_start_s;
+          j["skeleton"] = sol->actions;
+          std::ofstream(cfg.failures_dir / (d.name + "-" + std::to_string(i) + "-" + c + (on ? "-replanning" : "") + ".json")) << j.dump(1) << "\n";
+        }
         // Nothing replanned: the run with replanning off is this one.
         if (on && r.replans.empty() && !rows.has(i, c, false)) {
           rows.add(row_of(d.name, i, c, false, sol, &r, cpu), true);
@@ -298,6 +311,8 @@ void add_execute_bench(CLI::App& app) {
   sub->add_option("--rows-dir", cfg->rows_dir,
                   "where the raw rows are kept, one CSV per domain (domain, target, condition, replanning, planned, success, final_error, replans, "
                   "sim_s, wall_ms, cpu_ms, failure, skeleton); existing rows are not run again (default: out/execute_bench)");
+  sub->add_option("--failures-dir", cfg->failures_dir,
+                  "write every missed execution whole (per-step results, replans, trajectory samples, the push) as DOMAIN-TARGET-CONDITION[-replanning].json here");
   sub->callback([cfg] {
     if (cfg->push_to_s < cfg->push_from_s) throw CLI::ValidationError("--push-to", "must be >= --push-from");
     run(*cfg);
