@@ -118,7 +118,8 @@ bool Executor::grip(double opening, double wait_s) {
   return true;
 }
 
-bool Executor::move_straight(const HandPose& to, double speed, double turn_rate) {
+bool Executor::move_straight(const HandPose& to_in, double speed, double turn_rate, const std::function<double()>& floor) {
+  HandPose to = to_in;
   const double dt = world_.spec().physics.control_period_s;
   const HandPose from = target_;
   const double rate = turn_rate > 0 ? turn_rate : 0.5 * world_.spec().physics.max_rate;
@@ -128,12 +129,19 @@ bool Executor::move_straight(const HandPose& to, double speed, double turn_rate)
   const int n = std::max(1, static_cast<int>(std::ceil(duration / dt)));
   Eigen::Matrix<double, 5, 1> v;
   v << (to.position - from.position) / (n * dt), (to.yaw - from.yaw) / (n * dt), (to.pitch - from.pitch) / (n * dt);
+  double lowest = -1e300;
   for (int k = 1; k <= n; ++k) {
     const double a = static_cast<double>(k) / n;
     HandPose h;
     h.position = from.position + a * (to.position - from.position);
     h.yaw = from.yaw + a * (to.yaw - from.yaw);
     h.pitch = from.pitch + a * (to.pitch - from.pitch);
+    if (floor) {
+      // Rise (at the transfer speed) when the floor came up; the rest of the path stays above it.
+      lowest = std::max(lowest, floor());
+      to.position(2) = std::max(to.position(2), lowest);
+      h.position(2) = std::min(std::max(h.position(2), lowest), target_.position(2) + speed * dt);
+    }
     if (!advance(h, k < n ? v : Eigen::Matrix<double, 5, 1>::Zero())) return false;
   }
   // Let the impedance catch up (bounded: a blocked hand does not hang the run).
@@ -193,7 +201,9 @@ bool Executor::transfer(const HandPose& target, double opening, bool grasp) {
   if (opening >= 0) world_.command_gripper(opening);
   HandPose over = target;
   over.position(2) = safe;
-  if (!move_straight(over, ph.transfer_speed)) return false;
+  // A carried body can droop further on the way (it swings, the pads creep): the hand rises as it does.
+  const std::function<double()> floor = holds_object || holds_hook ? std::function<double()>(safe_height) : std::function<double()>();
+  if (!move_straight(over, ph.transfer_speed, -1.0, floor)) return false;
   if (!move_straight(target, ph.transfer_speed)) return false;
   if (grasp && !grip(0.0, 0.4)) return false;
   return true;

@@ -105,7 +105,8 @@ class Executor {
  private:
   // One control period with this command (clipped by the world); false when the run must end.
   bool advance(const HandPose& target, const Eigen::Matrix<double, 5, 1>& velocity);
-  bool move_straight(const HandPose& to, double speed, double turn_rate = -1.0);
+  // With `floor`: polled every period, the lowest the hand may go (the path and its end rise to it).
+  bool move_straight(const HandPose& to, double speed, double turn_rate = -1.0, const std::function<double()>& floor = {});
 
   SimWorld& world_;
   Perturbation pert_;
