@@ -150,7 +150,8 @@ bool Executor::move_straight(const HandPose& to_in, double speed, double turn_ra
   return true;
 }
 
-bool Executor::transfer(const HandPose& target, double opening, bool grasp) {
+bool Executor::transfer(const HandPose& target_in, double opening, bool grasp, const std::function<HandPose()>& retarget) {
+  HandPose target = target_in;
   const SceneSpec& sp = world_.spec();
   const PhysicsSpec& ph = sp.physics;
   const HandPose now = world_.hand();
@@ -204,6 +205,13 @@ bool Executor::transfer(const HandPose& target, double opening, bool grasp) {
   // A carried body can droop further on the way (it swings, the pads creep): the hand rises as it does.
   const std::function<double()> floor = holds_object || holds_hook ? std::function<double()>(safe_height) : std::function<double()>();
   if (!move_straight(over, ph.transfer_speed, -1.0, floor)) return false;
+  if (retarget) {
+    // Above the target, turn to the pose that puts the carried body where it must go as it hangs now.
+    target = retarget();
+    over = target;
+    over.position(2) = std::max(target_.position(2), target.position(2));
+    if (!move_straight(over, ph.transfer_speed, -1.0, floor)) return false;
+  }
   if (!move_straight(target, ph.transfer_speed)) return false;
   if (grasp && !grip(0.0, 0.4)) return false;
   return true;

@@ -80,7 +80,10 @@ class Executor {
                             const SegmentGoal& goal, double horizon_s);
   /// Transfer to `target`: opening >= 0 sets the fingers during the move (releasing first when they
   /// hold something), < 0 keeps them (carrying); grasp closes them at the end. False on a fault/stop.
-  bool transfer(const HandPose& target, double opening, bool grasp);
+  /// With `retarget` (carrying): called once the hand is above the target, the target it gives
+  /// replaces `target` before lowering (a held body that drooped in the pads on the way moves the
+  /// hand pose that puts it where it must go).
+  bool transfer(const HandPose& target, double opening, bool grasp, const std::function<HandPose()>& retarget = {});
   /// Moves through `via` and on to `target` without lifting (the fingers as they are), turning at the
   /// full rate limit. False on a fault/stop.
   bool move_through(const std::vector<HandPose>& via, const HandPose& target);

@@ -100,10 +100,17 @@ class StepRunner final : public StepRobot {
     } else if (approach == Approach::open_hand || approach == Approach::holding) {
       // Stand off along the approach axis (the hand's z, from the pads to the palm), then let the skill
       // make the final approach.
-      Pose6 pre = sim::hand_goal(ex_.observe(), goal);
-      const Eigen::Matrix3d R = skills::rotation_rpy(pre(3), pre(4), pre(5));
-      pre.head<3>() += ph.approach_distance_m * R.col(2);
-      ok = ex_.transfer(to_hand(pre, ex_.world().hand()), approach == Approach::open_hand ? ph.finger_open_m : -1.0, false);
+      const auto stand_off = [&] {
+        Pose6 pre = sim::hand_goal(ex_.observe(), goal);
+        const Eigen::Matrix3d R = skills::rotation_rpy(pre(3), pre(4), pre(5));
+        pre.head<3>() += ph.approach_distance_m * R.col(2);
+        return to_hand(pre, ex_.world().hand());
+      };
+      // Holding, the stand-off is taken again above it: what the hand carries may have drooped in the
+      // pads since it was lifted (the hook held near its handle's end), and lowered as it hangs it
+      // would meet what it is placed next to.
+      ok = approach == Approach::open_hand ? ex_.transfer(stand_off(), ph.finger_open_m, false)
+                                           : ex_.transfer(stand_off(), -1.0, false, stand_off);
     }
     if (!ok) {
       st.success = false;
