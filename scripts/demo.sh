@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The README's main command: installs the demo's dependencies, builds the demo's binaries, trains the quick skill library into
-# models/store/ (skipped when all five models are there and load), starts lsp-plannerd on a socket
+# The README's main command: installs the demo's dependencies, builds the demo's binaries, trains the
+# quick skill library into models/store/ while the daemon and the client build (skipped when all
+# five models are there and load), starts lsp-plannerd on a socket
 # under the build folder, plans one paper scenario per domain (NPM, PPM, PM), prints the plans,
 # writes their drawings (SVG), verifies every solution by policy rollouts, executes each domain's first
 # solution in MuJoCo (trajectory drawing beside the plan's), and stops the daemon.
@@ -17,14 +18,16 @@ step() { printf '\n== %s\n' "$*"; }
 # scripts/test.sh installs and builds everything.
 step "dependencies (the demo's set)"
 bash scripts/install-deps.sh --demo
-step "build ($build): lsp-train, lsp-plannerd, lsp-plan"
-LSP_TARGETS="lsp-train lsp-plannerd lsp-plan" bash scripts/build.sh -DLSP_BUILD_TESTS=OFF
+# lsp-train first: the library trains while the daemon and the client compile (the build alone
+# leaves a core idle part of the time, and training and compiling together take less wall time than
+# one after the other; docs/decisions/first-run.md).
+step "build ($build): lsp-train"
+LSP_TARGETS="lsp-train" bash scripts/build.sh -DLSP_BUILD_TESTS=OFF
 plannerd="$build/planner/daemon/lsp-plannerd"
 plan="$build/planner/client/lsp-plan"
 train="$build/trainer/lsp_train/lsp-train"
-for b in "$plannerd" "$plan" "$train"; do
-  [[ -x "$b" ]] || { echo "demo: $b was not built (see $build/configure.log)"; exit 1; }
-done
+built() { [[ -x "$1" ]] || { echo "demo: $1 was not built (see $build/configure.log)"; exit 1; }; }
+built "$train"
 
 step "skill library ($store)"
 mapfile -t skills < <("$train" skills)
@@ -32,12 +35,31 @@ trained=1
 for s in "${skills[@]}"; do
   if [[ ! -f "$store/$s.h5" ]] || ! "$train" info "$s" --store "$store" > /dev/null 2>&1; then trained=0; fi
 done
+train_pid=""
+train_log="$demo_dir/train.log"
+stop_training() { [[ -z "$train_pid" ]] || { kill -INT "$train_pid" 2> /dev/null || true; wait "$train_pid" 2> /dev/null || true; }; }
+trap stop_training EXIT
 if ((trained)); then
   echo "all ${#skills[@]} models present and loadable; not training (delete $store/*.h5 to retrain)"
 else
-  mkdir -p "$store"
-  echo "training the quick library (each skill logs its iterations with an ETA; about 3 min on 2 cores)"
-  "$train" train all --store "$store" --profile quick
+  mkdir -p "$store" "$demo_dir"
+  echo "training the quick library in the background while lsp-plannerd and lsp-plan build (log: $train_log)"
+  "$train" train all --store "$store" --profile quick > "$train_log" 2>&1 &
+  train_pid=$!
+fi
+
+step "build ($build): lsp-plannerd, lsp-plan"
+LSP_TARGETS="lsp-plannerd lsp-plan" bash scripts/build.sh -DLSP_BUILD_TESTS=OFF
+built "$plannerd"
+built "$plan"
+
+if [[ -n "$train_pid" ]]; then
+  step "skill library ($store): training (each skill logs its iterations with an ETA; about 2.5 min on 2 cores)"
+  tail -n +1 -f --pid="$train_pid" "$train_log"
+  rc=0
+  wait "$train_pid" || rc=$?
+  train_pid=""
+  ((rc == 0)) || { echo "demo: training failed (exit $rc, log: $train_log)"; exit 1; }
 fi
 "$train" list --store "$store"
 
@@ -56,7 +78,7 @@ stop_daemon() {
   wait "$daemon_pid" 2> /dev/null || true
   daemon_pid=""
 }
-trap stop_daemon EXIT
+trap 'stop_daemon; stop_training' EXIT
 trap 'exit 130' INT TERM
 "$plannerd" --store "$store" --domains models/domains --socket "$socket" > "$log" 2>&1 &
 daemon_pid=$!
