@@ -63,6 +63,8 @@ TEST_CASE("the generated scene has the bodies, sizes and frictions of its spec",
       CHECK(m->pair_friction[5 * i] == Approx(0.42));
     }
   CHECK(found);
+  // The object stands on its support feet (in the table pair), one grid per face.
+  CHECK(mj_name2id(m, mjOBJ_GEOM, (std::string(sim::names::kObjectFoot) + std::to_string(sim::object_feet(s) - 1)).c_str()) >= 0);
   for (int i = 0; i < m->ngeom; ++i) CHECK((m->geom_contype[i] | m->geom_conaffinity[i]) == 0);
   CHECK(m->opt.timestep == Approx(s.physics.timestep_s));
 }
