@@ -34,12 +34,16 @@ std::vector<TrialOutcome> trial_skill(const skills::Skill& skill, const policy::
     const double t0 = world.time();
     ex.grip(st->fingers, kSettle_s);
     o.start = mapping.state(world, ex.truth(), st->goal);
-    // Polled every control period (before its command): tally the last period's clipping and contacts.
+    // Polled every control period (before its command): tally the last period's clipping and contacts
+    // (by geom ids; named once the segment is over).
+    std::vector<SimWorld::GeomPair> touching;
+    std::map<SimWorld::GeomPair, int> contacts;
     ex.set_stop([&] {
       const SimWorld::Clipped& c = world.last_clipped();
       ++o.periods;
       o.clipped_reach += c.reach, o.clipped_box += c.box, o.clipped_speed += c.speed, o.clipped_rate += c.rate;
-      for (const std::string& k : world.touching_pairs()) ++o.contacts[k];
+      world.touching_geom_pairs(touching);
+      for (const SimWorld::GeomPair& k : touching) ++contacts[k];
       return false;
     });
     const int transfers0 = ex.transfers();
@@ -49,6 +53,7 @@ std::vector<TrialOutcome> trial_skill(const skills::Skill& skill, const policy::
     o.sim_s = world.time() - t0;
     o.final = mapping.state(world, ex.truth(), st->goal);
     o.transfers = ex.transfers() - transfers0;
+    for (const auto& [k, n] : contacts) o.contacts[world.pair_name(k)] += n;
     o.samples = ex.samples();
   }
   return out;

@@ -137,6 +137,13 @@ SimWorld::SimWorld(const SceneSpec& spec) : spec_(spec) {
   }
   pad_geom_[0] = id_of(m_, mjOBJ_GEOM, "pad_left");
   pad_geom_[1] = id_of(m_, mjOBJ_GEOM, "pad_right");
+  // The support feet are one geom in the contact tally: each counts as the first of them.
+  geom_key_.resize(static_cast<std::size_t>(m_->ngeom));
+  const int first_foot = mj_name2id(m_, mjOBJ_GEOM, (std::string(names::kObjectFoot) + "0").c_str());
+  for (int g = 0; g < m_->ngeom; ++g) {
+    const char* n = mj_id2name(m_, mjOBJ_GEOM, g);
+    geom_key_[static_cast<std::size_t>(g)] = (first_foot >= 0 && n && std::string(n).rfind(names::kObjectFoot, 0) == 0) ? first_foot : g;
+  }
   mj_forward(m_, d_);
 }
 
@@ -325,21 +332,31 @@ void SimWorld::scale_mass(double k) {
   mj_forward(m_, d_);
 }
 
-std::vector<std::string> SimWorld::touching_pairs() const {
-  std::vector<std::string> out;
+void SimWorld::touching_geom_pairs(std::vector<GeomPair>& out) const {
+  out.clear();
   for (int c = 0; c < d_->ncon; ++c) {
     const mjContact& k = d_->contact[c];
     if (k.dist >= 1e-3) continue;
-    const char* a = mj_id2name(m_, mjOBJ_GEOM, std::min(k.geom1, k.geom2));
-    const char* b = mj_id2name(m_, mjOBJ_GEOM, std::max(k.geom1, k.geom2));
-    // The object's support feet count as one.
-    const auto named = [](const char* n) {
-      const std::string s = n ? n : "?";
-      return s.rfind(names::kObjectFoot, 0) == 0 ? std::string(names::kObjectFoot) : s;
-    };
-    std::string name = named(a) + "|" + named(b);
-    if (std::find(out.begin(), out.end(), name) == out.end()) out.push_back(std::move(name));
+    const int a = geom_key_[k.geom1], b = geom_key_[k.geom2];
+    const GeomPair p{std::min(a, b), std::max(a, b)};
+    if (std::find(out.begin(), out.end(), p) == out.end()) out.push_back(p);
   }
+}
+
+std::string SimWorld::pair_name(const GeomPair& p) const {
+  const auto named = [&](int g) {
+    const char* n = mj_id2name(m_, mjOBJ_GEOM, g);
+    const std::string s = n ? n : "?";
+    return s.rfind(names::kObjectFoot, 0) == 0 ? std::string(names::kObjectFoot) : s;
+  };
+  return named(p.first) + "|" + named(p.second);
+}
+
+std::vector<std::string> SimWorld::touching_pairs() const {
+  std::vector<GeomPair> ids;
+  touching_geom_pairs(ids);
+  std::vector<std::string> out;
+  for (const GeomPair& p : ids) out.push_back(pair_name(p));
   return out;
 }
 

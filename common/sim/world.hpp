@@ -8,6 +8,7 @@
 
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -97,8 +98,13 @@ class SimWorld {
   void scale_mass(double factor);
 
   /// The geom pairs touching now (within 1 mm), as "a|b" with the names in the model's order (e.g.
-  /// "object|table", "object|pad_left").
+  /// "object|table", "object|pad_left"; the support feet are "object_foot").
   std::vector<std::string> touching_pairs() const;
+  /// The same pairs as geom ids, lower first, every support foot as the first one, into `out`
+  /// (cleared; no allocation once it has grown: for tallying every control period). pair_name names one.
+  using GeomPair = std::pair<int, int>;
+  void touching_geom_pairs(std::vector<GeomPair>& out) const;
+  std::string pair_name(const GeomPair& p) const;
   /// Deepest penetration among the current contacts, m (0 when none overlaps).
   double deepest_penetration() const;
   /// Whether the object's box lies over the table top (its footprint inside the table's extent and on
@@ -121,6 +127,7 @@ class SimWorld {
   int hand_qpos_[5] = {}, hand_dof_[5] = {}, finger_qpos_[2] = {};
   int act_pos_[5] = {}, act_vel_[5] = {}, act_finger_[2] = {};
   Clipped clipped_;
+  std::vector<int> geom_key_;  // per geom: itself, or the first support foot for every foot
   int obj_body_ = 0, hook_body_ = -1, obj_geom_ = 0, pad_geom_[2] = {}, hook_geom_[2] = {-1, -1};
 };
 
