@@ -37,7 +37,9 @@ for s in "${skills[@]}"; do
 done
 train_pid=""
 train_log="$demo_dir/train.log"
-stop_training() { [[ -z "$train_pid" ]] || { kill -INT "$train_pid" 2> /dev/null || true; wait "$train_pid" 2> /dev/null || true; }; }
+# TERM, not INT: on INT lsp-train keeps the last completed iteration's model, which the next run
+# would take for a trained one; the store's writes are atomic, so TERM leaves no partial file.
+stop_training() { [[ -z "$train_pid" ]] || { kill -TERM "$train_pid" 2> /dev/null || true; wait "$train_pid" 2> /dev/null || true; }; }
 trap stop_training EXIT
 if ((trained)); then
   echo "all ${#skills[@]} models present and loadable; not training (delete $store/*.h5 to retrain)"
