@@ -52,10 +52,11 @@ void PivotSkill::reward(const tt::PointBatch& x, const tt::PointBatch& u, Eigen:
   for (Eigen::Index p = 0; p < x.rows(); ++p) r(p) = -cost(0.0, std::abs(x(p, kBeta) - x(p, kGoal)), std::abs(u(p, 0)));
 }
 
-void PivotSkill::success(const tt::PointBatch& x, Eigen::Ref<BoolArray> ok) const {
+void PivotSkill::goal_errors(const tt::PointBatch& x, Eigen::Ref<Eigen::VectorXd> position_m, Eigen::Ref<Eigen::VectorXd> orientation_rad) const {
   check_rows(x, 2, "state");
-  if (ok.size() != x.rows()) throw std::invalid_argument("pivot: success array has " + std::to_string(ok.size()) + " entries, expected " + std::to_string(x.rows()));
-  for (Eigen::Index p = 0; p < x.rows(); ++p) ok(p) = succeeded(0.0, std::abs(x(p, kBeta) - x(p, kGoal)));
+  check_error_sizes(x, position_m, orientation_rad);
+  position_m.setZero();
+  orientation_rad = (x.col(kBeta) - x.col(kGoal)).cwiseAbs();
 }
 
 }  // namespace lsp::skills

@@ -154,11 +154,13 @@ void PushSkill::reward(const tt::PointBatch& x, const tt::PointBatch& u, Eigen::
   }
 }
 
-void PushSkill::success(const tt::PointBatch& x, Eigen::Ref<BoolArray> ok) const {
+void PushSkill::goal_errors(const tt::PointBatch& x, Eigen::Ref<Eigen::VectorXd> position_m, Eigen::Ref<Eigen::VectorXd> orientation_rad) const {
   check_rows(x, 6, "state");
-  if (ok.size() != x.rows()) throw std::invalid_argument("push: success array has " + std::to_string(ok.size()) + " entries, expected " + std::to_string(x.rows()));
-  for (Eigen::Index p = 0; p < x.rows(); ++p)
-    ok(p) = succeeded(std::sqrt(x(p, kX) * x(p, kX) + x(p, kY) * x(p, kY)), std::abs(wrap_angle(x(p, kTheta))));
+  check_error_sizes(x, position_m, orientation_rad);
+  for (Eigen::Index p = 0; p < x.rows(); ++p) {
+    position_m(p) = std::sqrt(x(p, kX) * x(p, kX) + x(p, kY) * x(p, kY));
+    orientation_rad(p) = std::abs(wrap_angle(x(p, kTheta)));
+  }
 }
 
 }  // namespace lsp::skills

@@ -70,7 +70,7 @@ class PushSkill final : public Skill {
 
   void step(const tt::PointBatch& x, const tt::PointBatch& u, tt::PointBatch& x_next) const override;
   void reward(const tt::PointBatch& x, const tt::PointBatch& u, Eigen::Ref<Eigen::VectorXd> r) const override;
-  void success(const tt::PointBatch& x, Eigen::Ref<BoolArray> ok) const override;
+  void goal_errors(const tt::PointBatch& x, Eigen::Ref<Eigen::VectorXd> position_m, Eigen::Ref<Eigen::VectorXd> orientation_rad) const override;
 
   /// Limit-surface constant of this slider, m.
   double c() const { return c_; }

@@ -41,11 +41,26 @@ void Skill::finish() {
   success_ori_ = params_.get("success_orientation") * kPi / 180.0;
 }
 
+void Skill::success(const tt::PointBatch& x, Eigen::Ref<BoolArray> ok) const {
+  if (ok.size() != x.rows())
+    throw std::invalid_argument(name_ + ": success array has " + std::to_string(ok.size()) + " entries, expected " + std::to_string(x.rows()));
+  Eigen::VectorXd pos(x.rows()), ori(x.rows());
+  goal_errors(x, pos, ori);
+  ok = pos.array() < success_pos_ && ori.array() < success_ori_;
+}
+
 void Skill::check_batch(const tt::PointBatch& x, const tt::PointBatch& u) const {
   check_rows(x, state_grid_.dims(), "state");
   check_rows(u, action_grid_.dims(), "action");
   if (x.rows() != u.rows())
     throw std::invalid_argument(name_ + ": state batch has " + std::to_string(x.rows()) + " rows but action batch has " + std::to_string(u.rows()));
+}
+
+void Skill::check_error_sizes(const tt::PointBatch& x, const Eigen::Ref<Eigen::VectorXd>& position_m,
+                              const Eigen::Ref<Eigen::VectorXd>& orientation_rad) const {
+  if (position_m.size() != x.rows() || orientation_rad.size() != x.rows())
+    throw std::invalid_argument(name_ + ": goal error vectors have " + std::to_string(position_m.size()) + " and " +
+                                std::to_string(orientation_rad.size()) + " entries, expected " + std::to_string(x.rows()));
 }
 
 void Skill::check_rows(const tt::PointBatch& x, Eigen::Index n, const char* what) const {

@@ -38,8 +38,14 @@ class Skill {
   virtual void step(const tt::PointBatch& x, const tt::PointBatch& u, tt::PointBatch& x_next) const = 0;
   /// r(p) = -(c_p + rho c_o + 0.01 c_a + 0.1 c_f) (paper Eq. 10-11); r must have x.rows() entries.
   virtual void reward(const tt::PointBatch& x, const tt::PointBatch& u, Eigen::Ref<Eigen::VectorXd> r) const = 0;
-  /// ok(p) = position error < 0.03 m and orientation error < 15 degrees (what applies to the skill).
-  virtual void success(const tt::PointBatch& x, Eigen::Ref<BoolArray> ok) const = 0;
+  /// How far each row is from the skill's goal, as the reward and the success test measure it: position
+  /// error (m, Euclidean) and orientation error (rad: the wrapped angle, or the norm of the wrapped
+  /// angles), 0 for a part the skill does not have; both vectors have x.rows() entries.
+  virtual void goal_errors(const tt::PointBatch& x, Eigen::Ref<Eigen::VectorXd> position_m,
+                           Eigen::Ref<Eigen::VectorXd> orientation_rad) const = 0;
+  /// ok(p) = position error < success_position (0.03 m) and orientation error < success_orientation
+  /// (15 degrees), from goal_errors; ok must have x.rows() entries.
+  virtual void success(const tt::PointBatch& x, Eigen::Ref<BoolArray> ok) const;
 
   /// Time step in s.
   double dt() const { return dt_; }
@@ -61,9 +67,11 @@ class Skill {
   double cost(double pos_err_m, double ori_err_rad, double action_norm) const {
     return pos_err_m / l_p_ + rho_ * ori_err_rad / l_o_ + w_a_ * action_norm;
   }
-  bool succeeded(double pos_err_m, double ori_err_rad) const { return pos_err_m < success_pos_ && ori_err_rad < success_ori_; }
   void check_batch(const tt::PointBatch& x, const tt::PointBatch& u) const;
   void check_rows(const tt::PointBatch& x, Eigen::Index n, const char* what) const;
+  /// Throws std::invalid_argument unless both error vectors have x.rows() entries.
+  void check_error_sizes(const tt::PointBatch& x, const Eigen::Ref<Eigen::VectorXd>& position_m,
+                         const Eigen::Ref<Eigen::VectorXd>& orientation_rad) const;
 
   ParamSet params_;
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 #include <stdexcept>
 
 namespace lsp::skills {
@@ -59,28 +60,25 @@ void VelocitySkill::reward(const tt::PointBatch& x, const tt::PointBatch& u, Eig
   check_batch(x, u);
   if (r.size() != x.rows()) throw std::invalid_argument(name() + ": reward vector has " + std::to_string(r.size()) + " entries, expected " + std::to_string(x.rows()));
   for (Eigen::Index p = 0; p < x.rows(); ++p) {
-    double pos2 = 0.0, ang2 = 0.0;
-    for (int k = 0; k < n_pos_; ++k) pos2 += x(p, k) * x(p, k);
-    for (int k = n_pos_; k < n_pos_ + n_ang_; ++k) {
-      const double a = wrap_angle(x(p, k));
-      ang2 += a * a;
-    }
-    r(p) = -cost(std::sqrt(pos2), std::sqrt(ang2), u.row(p).norm());
+    const auto [pos, ang] = row_errors(x, p);
+    r(p) = -cost(pos, ang, u.row(p).norm());
   }
 }
 
-void VelocitySkill::success(const tt::PointBatch& x, Eigen::Ref<BoolArray> ok) const {
+void VelocitySkill::goal_errors(const tt::PointBatch& x, Eigen::Ref<Eigen::VectorXd> position_m, Eigen::Ref<Eigen::VectorXd> orientation_rad) const {
   check_rows(x, n_pos_ + n_ang_, "state");
-  if (ok.size() != x.rows()) throw std::invalid_argument(name() + ": success array has " + std::to_string(ok.size()) + " entries, expected " + std::to_string(x.rows()));
-  for (Eigen::Index p = 0; p < x.rows(); ++p) {
-    double pos2 = 0.0, ang2 = 0.0;
-    for (int k = 0; k < n_pos_; ++k) pos2 += x(p, k) * x(p, k);
-    for (int k = n_pos_; k < n_pos_ + n_ang_; ++k) {
-      const double a = wrap_angle(x(p, k));
-      ang2 += a * a;
-    }
-    ok(p) = succeeded(std::sqrt(pos2), std::sqrt(ang2));
+  check_error_sizes(x, position_m, orientation_rad);
+  for (Eigen::Index p = 0; p < x.rows(); ++p) std::tie(position_m(p), orientation_rad(p)) = row_errors(x, p);
+}
+
+std::pair<double, double> VelocitySkill::row_errors(const tt::PointBatch& x, Eigen::Index p) const {
+  double pos2 = 0.0, ang2 = 0.0;
+  for (int k = 0; k < n_pos_; ++k) pos2 += x(p, k) * x(p, k);
+  for (int k = n_pos_; k < n_pos_ + n_ang_; ++k) {
+    const double a = wrap_angle(x(p, k));
+    ang2 += a * a;
   }
+  return {std::sqrt(pos2), std::sqrt(ang2)};
 }
 
 }  // namespace lsp::skills

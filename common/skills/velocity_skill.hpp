@@ -8,6 +8,7 @@
 // Reward: -(||p|| / l_p + rho ||wrapped angles|| / l_o + 0.01 ||u||), rho = 1 (paper Eq. 10-11).
 
 #include <string>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -24,12 +25,15 @@ class VelocitySkill final : public Skill {
 
   void step(const tt::PointBatch& x, const tt::PointBatch& u, tt::PointBatch& x_next) const override;
   void reward(const tt::PointBatch& x, const tt::PointBatch& u, Eigen::Ref<Eigen::VectorXd> r) const override;
-  void success(const tt::PointBatch& x, Eigen::Ref<BoolArray> ok) const override;
+  void goal_errors(const tt::PointBatch& x, Eigen::Ref<Eigen::VectorXd> position_m, Eigen::Ref<Eigen::VectorXd> orientation_rad) const override;
 
   /// Number of position coordinates (2 or 3); the remaining state coordinates are angles.
   int positions() const { return n_pos_; }
 
  private:
+  /// Row p's position error ||p|| and orientation error ||wrapped angles||.
+  std::pair<double, double> row_errors(const tt::PointBatch& x, Eigen::Index p) const;
+
   int n_pos_ = 2;
   int n_ang_ = 1;
   Eigen::VectorXd lo_, hi_, ulo_, uhi_;  // state and action boxes

@@ -35,8 +35,10 @@ class IntegratorSkill final : public skills::Skill {
     check_batch(x, u);
     r = -(x.cwiseAbs().rowwise().sum() + w_ * u.cwiseAbs().rowwise().sum());
   }
-  void success(const tt::PointBatch& x, Eigen::Ref<skills::BoolArray> ok) const override {
-    ok = x.cwiseAbs().rowwise().maxCoeff().array() < 0.03;
+  void goal_errors(const tt::PointBatch& x, Eigen::Ref<Eigen::VectorXd> position_m, Eigen::Ref<Eigen::VectorXd> orientation_rad) const override {
+    check_error_sizes(x, position_m, orientation_rad);
+    position_m = x.rowwise().norm();
+    orientation_rad.setZero();
   }
 
   /// Node spacing, m.

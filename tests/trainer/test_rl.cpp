@@ -39,7 +39,11 @@ class Integrator1d final : public lsp::skills::Skill {
     check_batch(x, u);
     r = -(x.col(0).cwiseAbs() + 0.01 * u.col(0).cwiseAbs());
   }
-  void success(const PointBatch& x, Eigen::Ref<lsp::skills::BoolArray> ok) const override { ok = x.col(0).array().abs() < 0.03; }
+  void goal_errors(const PointBatch& x, Eigen::Ref<Eigen::VectorXd> position_m, Eigen::Ref<Eigen::VectorXd> orientation_rad) const override {
+    check_error_sizes(x, position_m, orientation_rad);
+    position_m = x.col(0).cwiseAbs();
+    orientation_rad.setZero();
+  }
 };
 
 constexpr int kHorizon = 50;

@@ -89,3 +89,38 @@ TEST_CASE("value_prediction counts pairs whose V and Rc differences agree in sig
   CHECK(trainer::value_prediction(v, rc) == Approx(2.0 / 3.0));
   REQUIRE_THROWS_WITH(trainer::value_prediction(Eigen::VectorXd(3), Eigen::VectorXd(3)), Catch::Contains("even"));
 }
+
+TEST_CASE("spread_of gives nearest-rank median, 90th percentile and maximum", "[trainer]") {
+  Eigen::VectorXd v(10);
+  v << 7, 3, 10, 1, 9, 2, 8, 4, 6, 5;
+  const trainer::Spread s = trainer::spread_of(v);
+  CHECK(s.median == 5.0);  // rank ceil(0.5 * 10) = 5
+  CHECK(s.p90 == 9.0);     // rank ceil(0.9 * 10) = 9
+  CHECK(s.max == 10.0);
+  const trainer::Spread none = trainer::spread_of(Eigen::VectorXd());
+  CHECK(none.max == 0.0);
+}
+
+TEST_CASE("final errors of a policy that stands still are the starts' own goal errors", "[trainer]") {
+  for (const std::string name : {"pivot", "push", "pull"}) {
+    const auto skill = skills::make_skill(name);
+    // Zero velocity on every continuous action axis; push keeps its current face (column f_c).
+    int face = -1;
+    for (int k = 0; k < skill->state_grid().dims(); ++k)
+      if (skill->state_grid().axis(k).name() == "f_c") face = k;
+    const policy::PolicyFunction still = [&](const tt::PointBatch& x, tt::PointBatch& u) {
+      u = tt::PointBatch::Zero(x.rows(), skill->action_grid().dims());
+      if (face >= 0) u.col(u.cols() - 1) = x.col(face);
+    };
+    trainer::EvalConfig c;
+    c.starts = 200, c.pairs = 0, c.rollout.steps = 5;
+    const trainer::EvalResult r = trainer::evaluate(*skill, still, [](const tt::PointBatch& x) { return Eigen::VectorXd::Zero(x.rows()); }, c);
+    std::mt19937_64 rng(c.seed);
+    const tt::PointBatch starts = trainer::sample_states(skill->state_grid(), c.starts, c.start_fraction, rng);
+    Eigen::VectorXd pos(starts.rows()), ori(starts.rows());
+    skill->goal_errors(starts, pos, ori);
+    INFO(name);
+    CHECK(r.final_position_error.max == Approx(pos.maxCoeff()).margin(1e-12));
+    CHECK(r.final_orientation_error.median == Approx(trainer::spread_of(ori).median).margin(1e-12));
+  }
+}

@@ -172,11 +172,13 @@ int run_eval(const std::string& skill, const fs::path& store, std::optional<int>
                         {"horizon_steps", cfg.rollout.steps},
                         {"seed", cfg.seed},
                         {"eval_seconds", r.seconds}};
+    if (r.starts > 0) trainer::write_final_errors(r, j);
     std::cout << j.dump() << "\n";
   } else {
     std::printf("%s: success rate %.3f over %d starts, value prediction %.3f over %d pairs (horizon %d steps, seed %llu); trained in %.1f s; eval %.1f s\n",
                 skill.c_str(), r.success_rate, r.starts, r.value_prediction, r.pairs, cfg.rollout.steps,
                 static_cast<unsigned long long>(cfg.seed), train_seconds, r.seconds);
+    if (r.starts > 0) std::printf("%s: %s over the starts\n", skill.c_str(), trainer::final_errors_text(r).c_str());
   }
   return 0;
 }

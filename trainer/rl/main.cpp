@@ -90,6 +90,7 @@ int main(int argc, char** argv) {
                           {"pairs", r.pairs},
                           {"eval_horizon", eval.rollout.steps},
                           {"eval_seconds", r.seconds}};
+    if (r.starts > 0) trainer::write_final_errors(r, out);
     std::cout << out.dump() << "\n";
     return 0;
   } catch (const std::invalid_argument& e) {

@@ -1,9 +1,13 @@
 #include "trainer/ttpi/metrics.hpp"
 
+#include "common/base/angles.hpp"
+
 #include <time.h>
 
 #include <algorithm>
+#include <cmath>
 #include <chrono>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -42,6 +46,32 @@ tt::PointBatch sample_states(const tt::Grid& grid, int n, double fraction, std::
     }
   }
   return x;
+}
+
+Spread spread_of(Eigen::VectorXd v) {
+  Spread s;
+  const Eigen::Index n = v.size();
+  if (n == 0) return s;
+  std::sort(v.data(), v.data() + n);
+  const auto rank = [&](double q) { return v(std::clamp<Eigen::Index>(static_cast<Eigen::Index>(std::ceil(q * n)) - 1, 0, n - 1)); };
+  s.median = rank(0.5), s.p90 = rank(0.9), s.max = v(n - 1);
+  return s;
+}
+
+void write_final_errors(const EvalResult& e, nlohmann::json& j) {
+  const auto spread = [](const Spread& s, double unit) { return nlohmann::json{{"median", s.median * unit}, {"p90", s.p90 * unit}, {"max", s.max * unit}}; };
+  j["final_position_error_m"] = spread(e.final_position_error, 1.0);
+  j["final_orientation_error_deg"] = spread(e.final_orientation_error, 180.0 / kPi);
+}
+
+std::string final_errors_text(const EvalResult& e) {
+  const Spread& p = e.final_position_error;
+  const Spread& o = e.final_orientation_error;
+  const double deg = 180.0 / kPi;
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "final error median/p90/max: position %.1f/%.1f/%.1f mm, orientation %.2f/%.2f/%.2f deg",
+                1e3 * p.median, 1e3 * p.p90, 1e3 * p.max, deg * o.median, deg * o.p90, deg * o.max);
+  return buf;
 }
 
 const std::vector<ConfigField<EvalConfig>>& eval_fields() {
@@ -88,6 +118,10 @@ EvalResult evaluate(const skills::Skill& skill, const policy::PolicyFunction& po
     const policy::RolloutResult r = policy::rollout(skill, policy, starts, c.rollout);
     out.success_rate = r.success_rate();
     out.mean_return = r.discounted_return.mean();
+    Eigen::VectorXd pos(r.final_state.rows()), ori(r.final_state.rows());
+    skill.goal_errors(r.final_state, pos, ori);
+    out.final_position_error = spread_of(std::move(pos));
+    out.final_orientation_error = spread_of(std::move(ori));
     const Eigen::Index failed = r.success.size() - r.success.count();
     out.failed_starts.resize(failed, starts.cols());
     out.failed_finals.resize(failed, starts.cols());

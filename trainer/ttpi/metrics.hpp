@@ -6,8 +6,10 @@
 #include <cstdint>
 #include <functional>
 #include <random>
+#include <string>
 
 #include <Eigen/Core>
+#include <nlohmann/json.hpp>
 
 #include "common/base/config_fields.hpp"
 #include "common/policy/rollout.hpp"
@@ -38,6 +40,13 @@ struct EvalConfig {
   std::uint64_t seed = 7;
 };
 
+/// Median, 90th percentile and maximum of a sample (all 0 for an empty one).
+struct Spread {
+  double median = 0.0, p90 = 0.0, max = 0.0;
+};
+/// The spread of v (nearest-rank percentiles).
+Spread spread_of(Eigen::VectorXd v);
+
 struct EvalResult {
   /// Fraction of starts whose final state succeeds.
   double success_rate = 0.0;
@@ -47,11 +56,21 @@ struct EvalResult {
   int pairs = 0;
   /// Mean discounted return over the starts, reward units.
   double mean_return = 0.0;
+  /// Spread over the starts of the final state's distance from the goal (Skill::goal_errors): position
+  /// in m, orientation in rad. Shows a policy that stops short of its goal inside the success test.
+  Spread final_position_error, final_orientation_error;
   /// The starts whose final state failed the success test and those final states (rows match).
   tt::PointBatch failed_starts, failed_finals;
   /// Wall time, s.
   double seconds = 0.0;
 };
+
+/// Adds the final-error spreads to j: "final_position_error_m" and "final_orientation_error_deg", each
+/// {"median", "p90", "max"}.
+void write_final_errors(const EvalResult& e, nlohmann::json& j);
+
+/// "final error median/p90/max: position A/B/C mm, orientation D/E/F deg" for a text report.
+std::string final_errors_text(const EvalResult& e);
 
 /// EvalConfig's scalar fields and their ranges (the rollout and the seed apart): what validate checks,
 /// the JSON reader and writer use and `lsp-train eval`'s flags are checked against.

@@ -52,6 +52,7 @@ void write_metrics(const EvalResult& e, nlohmann::json& metrics) {
   metrics["starts"] = e.starts;
   metrics["pairs"] = e.pairs;
   metrics["mean_return"] = e.mean_return;
+  if (e.starts > 0) write_final_errors(e, metrics);
 }
 
 nlohmann::json without_name(nlohmann::json p) {
