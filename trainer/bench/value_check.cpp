@@ -1,5 +1,6 @@
 #include "trainer/bench/value_check.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <stdexcept>
@@ -26,6 +27,44 @@ void compare(const Eigen::VectorXd& v, const Eigen::VectorXd& ref, ValueCheck& o
   out.max_abs_err_frac = err.maxCoeff() / range;
   const Eigen::Index even = v.size() - v.size() % 2;
   out.vp_vs_reference = value_prediction(v.head(even), ref.head(even));
+}
+
+// The categorical columns: states/values base states drawn uniformly, each repeated with every value of
+// the first categorical state axis.
+void compare_categories(const skills::Skill& skill, const policy::PolicyFunction& pi, const policy::SkillModel& m, const ValueCheckConfig& c,
+                        std::mt19937_64& rng, ValueCheck& out) {
+  out.category_order = out.category_best = std::nan("");
+  const tt::Grid& g = skill.state_grid();
+  int axis = -1;
+  for (int k = 0; k < g.dims() && axis < 0; ++k)
+    if (g.axis(k).is_categorical()) axis = k;
+  if (axis < 0) return;
+  const int nv = g.axis(axis).size();
+  const int bases = std::max(1, c.states / nv);
+  const tt::PointBatch base = sample_states(g, bases, 1.0, rng);
+  tt::PointBatch x(bases * nv, g.dims());
+  for (int b = 0; b < bases; ++b)
+    for (int v = 0; v < nv; ++v) {
+      x.row(b * nv + v) = base.row(b);
+      x(b * nv + v, axis) = g.axis(axis).node(v);
+    }
+  policy::RolloutConfig mc = c.success_rollout;
+  mc.steps = c.mc_steps;
+  const Eigen::VectorXd val = m.value_at(x);
+  const Eigen::VectorXd ret = policy::rollout(skill, pi, x, mc).discounted_return;
+  long pairs = 0, agree = 0, best = 0;
+  const auto sign = [](double d) { return (d > 0.0) - (d < 0.0); };
+  for (int b = 0; b < bases; ++b) {
+    const int o = b * nv;
+    Eigen::Index bv = 0, br = 0;
+    val.segment(o, nv).maxCoeff(&bv);
+    ret.segment(o, nv).maxCoeff(&br);
+    best += bv == br;
+    for (int i = 0; i < nv; ++i)
+      for (int j = i + 1; j < nv; ++j, ++pairs) agree += sign(val(o + i) - val(o + j)) == sign(ret(o + i) - ret(o + j));
+  }
+  out.category_order = static_cast<double>(agree) / static_cast<double>(pairs);
+  out.category_best = static_cast<double>(best) / static_cast<double>(bases);
 }
 
 }  // namespace
@@ -70,6 +109,7 @@ ValueCheck check_values(const policy::SkillModel& m, const ValueCheckConfig& c) 
     skills::BoolArray ok(c.states);
     skill.success(fin, ok);
     out.success_reference = ok.cast<double>().mean();
+    compare_categories(skill, pi, m, c, rng, out);
     out.reference = "lattice DP (" + std::to_string(dp->states()) + " states, " + std::to_string(dp->sweeps()) + " sweeps)";
     return out;
   }
@@ -80,6 +120,7 @@ ValueCheck check_values(const policy::SkillModel& m, const ValueCheckConfig& c) 
   compare(m.value_at(x), policy::rollout(skill, pi, x, mc).discounted_return, out);
   out.success_policy = policy::rollout(skill, pi, x, c.success_rollout).success_rate();
   out.success_reference = std::nan("");
+  compare_categories(skill, pi, m, c, rng, out);
   out.reference = "Monte Carlo (" + std::to_string(c.mc_steps) + " steps)";
   return out;
 }

@@ -41,6 +41,12 @@ struct ValueCheck {
   double success_policy = 0.0;
   /// Success of the DP-greedy policy on the lattice from the same states (NaN for Monte Carlo).
   double success_reference = 0.0;
+  /// Skills with a categorical state axis (push's contact face): at random states, the axis set to
+  /// each of its values in turn; the fraction of value pairs whose V difference has the sign of the
+  /// Monte-Carlo returns' (category_order), and of states where V's best value is the returns' best
+  /// (category_best). NaN without a categorical state axis.
+  double category_order = 0.0;
+  double category_best = 0.0;
 };
 
 /// Throws std::invalid_argument on a bad config.

@@ -5,7 +5,8 @@
 // reference: correlation, mean and max |V - reference| as fractions of the reference's range, the
 // least-squares slope d reference / d V (1 when V is in reward units and not truncated), the value
 // prediction of V on consecutive state pairs judged by the reference, and the success of the stored
-// policy and (lattice DP) of the DP-greedy policy from the same states.
+// policy and (lattice DP) of the DP-greedy policy from the same states. Where the state has a categorical
+// axis (push's contact face), whether V orders its values as the policy's returns do.
 #include <omp.h>
 
 #include <chrono>
@@ -52,7 +53,7 @@ void run(const ValuesConfig& cfg) {
   omp_set_num_threads(cfg.threads);
   report::Table t;
   t.columns = {"skill", "reference", "states", "corr", "mean_abs_err_frac", "max_abs_err_frac", "slope", "vp_vs_reference", "success_policy",
-               "success_reference", "seconds"};
+               "success_reference", "category_order", "category_best", "seconds"};
   for (const std::string& name : cfg.skills) {
     const auto t0 = std::chrono::steady_clock::now();
     const policy::SkillModel m = policy::load_skill_model(cfg.store, name);
@@ -70,7 +71,7 @@ void run(const ValuesConfig& cfg) {
     spdlog::info("{}: {} at {} states: corr {:.5f}, mean err {:.4f}, max err {:.4f} of the range, slope {:.4f} ({:.1f} s)", name, r.reference,
                  r.states, r.corr, r.mean_abs_err_frac, r.max_abs_err_frac, r.slope, seconds);
     t.add_row({name, r.reference, std::to_string(r.states), fixed(r.corr, 5), fixed(r.mean_abs_err_frac, 4), fixed(r.max_abs_err_frac, 4),
-               fixed(r.slope, 4), fixed(r.vp_vs_reference, 3), fixed(r.success_policy, 3), fixed(r.success_reference, 3), fixed(seconds, 1)});
+               fixed(r.slope, 4), fixed(r.vp_vs_reference, 3), fixed(r.success_policy, 3), fixed(r.success_reference, 3), fixed(r.category_order, 3), fixed(r.category_best, 3), fixed(seconds, 1)});
   }
   std::cout << "\nStored V against a reference value (store " << cfg.store << "; " << cfg.states << " random states, seed " << cfg.seed
             << "; errors as fractions of the reference's range)\n\n";
