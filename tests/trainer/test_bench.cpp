@@ -122,7 +122,8 @@ TEST_CASE("lsp-bench skills runs end to end on a tiny budget", "[bench][slow]") 
     REQUIRE(r.code == 0);
     const Table t = read_csv(dir.path() / "values.csv");
     CHECK(t.columns == std::vector<std::string>{"skill", "reference", "states", "corr", "mean_abs_err_frac", "max_abs_err_frac", "slope",
-                                                "vp_vs_reference", "success_policy", "success_reference", "seconds"});
+                                                "vp_vs_reference", "success_policy", "success_reference", "category_order", "category_best",
+                                                "seconds"});
     REQUIRE(t.rows.size() == 2u);
     check_numbers(t, {"states", "corr", "mean_abs_err_frac", "max_abs_err_frac", "slope", "vp_vs_reference", "success_policy", "success_reference",
                       "seconds"});
@@ -135,6 +136,9 @@ TEST_CASE("lsp-bench skills runs end to end on a tiny budget", "[bench][slow]") 
       CHECK(std::stod(row[4]) >= 0.0);
       CHECK(std::stod(row[4]) <= std::stod(row[5]));
       CHECK(std::stod(row[3]) > 0.0);
+      // Neither state has a categorical axis to order.
+      CHECK(row[10] == "NA");
+      CHECK(row[11] == "NA");
     }
   }
 }
