@@ -99,12 +99,12 @@ SkillRecord pivot_record() {
   r.gamma = [](const double* start, const double* goal, double* out) { out[0] = start[0], out[1] = goal[0]; };
   r.phi = [](const double* state, const double*, double* out) { out[0] = state[0]; };
   r.execution = "wall_pivot";
-  // quick: 81 nodes per angle and the lookahead over all 11 actions. V is |beta - goal| across the
+  // 81 nodes per angle (quick: with the lookahead over all 11 actions). V is |beta - goal| across the
   // grid's diagonal; bilinear interpolation flattens it inside a cell, so the policy stops up to half
   // a cell short (51 nodes: 1.1 deg; docs/decisions/training-profiles.md).
   r.training = profiles(evaluated(entry(11, 5, 3, 1, 1e-2, 1e-2, 10, 10, 3, 4, 200, 32, 64)),
                         evaluated(entry(81, 11, 10, 1, 3e-4, 3e-4, 100, 100, 4, 11, 200, 64, 1000)),
-                        evaluated(entry(51, 21, 20, 1, 1e-4, 1e-4, 60, 60, 5, 10, 200, 64, 1000)));
+                        evaluated(entry(81, 21, 20, 1, 1e-4, 1e-4, 100, 100, 5, 10, 200, 64, 1000)));
   return r;
 }
 
