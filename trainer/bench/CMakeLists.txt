@@ -19,13 +19,16 @@ else()
 endif()
 target_link_libraries(lsp-bench PRIVATE lsp_batch)
 
-# The build a results row was measured with.
-execute_process(COMMAND git describe --always --dirty WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE lsp_bench_build
-                OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT lsp_bench_build)
-  set(lsp_bench_build "${PROJECT_VERSION}")
-endif()
-set_source_files_properties(table1/job_common.cpp table1/batch_jobs.cpp PROPERTIES COMPILE_DEFINITIONS "LSP_BENCH_BUILD=\"${lsp_bench_build}\"")
+# The build a results row was measured with, described at every build (not at configure time: rows
+# measured after a commit must not name the one before).
+set(lsp_bench_build_header ${CMAKE_CURRENT_BINARY_DIR}/generated/lsp_bench_build.hpp)
+add_custom_target(lsp_bench_build_id
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${lsp_bench_build_header} -DFALLBACK=${PROJECT_VERSION}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/build_id.cmake
+  BYPRODUCTS ${lsp_bench_build_header}
+  COMMENT "lsp-bench: build id")
+add_dependencies(lsp-bench lsp_bench_build_id)
+target_include_directories(lsp-bench PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 
 # SAC and PPO rows of Table I when lsp_rl (libtorch, optional) is built.
 if(TARGET lsp_rl)

@@ -1,5 +1,7 @@
 #include "trainer/bench/table1/batch_jobs.hpp"
 
+#include "lsp_bench_build.hpp"  // generated: LSP_BENCH_BUILD
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>

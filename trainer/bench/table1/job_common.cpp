@@ -1,5 +1,7 @@
 #include "trainer/bench/table1/job_common.hpp"
 
+#include "lsp_bench_build.hpp"  // generated: LSP_BENCH_BUILD
+
 #include <omp.h>
 
 #include <chrono>
