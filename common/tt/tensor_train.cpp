@@ -159,27 +159,40 @@ Eigen::VectorXd TensorTrain::eval(const Grid& grid, const PointBatch& x) const {
   if (grid.dims() != dims() || grid.sizes() != sizes_) throw std::invalid_argument("TensorTrain::eval: grid does not match the TT's dimensions");
   if (x.cols() != dims()) throw std::invalid_argument("TensorTrain::eval: point batch has " + std::to_string(x.cols()) + " columns, expected " + std::to_string(dims()));
   const Index n = x.rows();
+  const int d = dims();
   Eigen::VectorXd out(n);
   const int rmax = max_rank();
+  // A point whose leading coordinates equal the previous point's starts from the partial product that
+  // point left: a lookahead's candidate next states share the pose a separated pusher does not move,
+  // a cross's fibres all but one coordinate. The arithmetic per point is the same, so the values are
+  // too, bit for bit. (Sorting the points first to share more cost more than it saved at the ranks
+  // value functions have.)
   // A team only for batches that fill more than one chunk: a policy asking for one point per control
   // period would otherwise wake (and, on a busy machine, wait for) every thread on each call.
 #pragma omp parallel if (n > kPointChunk)
   {
-    std::vector<double> a(rmax), b(rmax);
+    // partial[k]: the product of the first k mixed slices for the point last walked (partial[0] = 1).
+    std::vector<double> partial(static_cast<std::size_t>(d + 1) * rmax);
+    partial[0] = 1.0;
+    Index last = -2;
 #pragma omp for schedule(static, kPointChunk)
-    for (Index p = 0; p < n; ++p) {
-      a[0] = 1.0;
-      for (int k = 0; k < dims(); ++k) {
+    for (Index i = 0; i < n; ++i) {
+      int shared = 0;
+      if (i == last + 1)
+        while (shared < d && x(i, shared) == x(i - 1, shared)) ++shared;
+      last = i;
+      for (int k = shared; k < d; ++k) {
         const int r0 = rank(k), r1 = rank(k + 1);
-        const Bracket br = grid.axis(k).bracket(x(p, k));
+        const double* a = partial.data() + static_cast<Index>(k) * rmax;
+        double* b = partial.data() + static_cast<Index>(k + 1) * rmax;
+        const Bracket br = grid.axis(k).bracket(x(i, k));
         const double* lo = slices_[k].data() + static_cast<Index>(br.lo) * r0 * r1;
         if (br.w > 0.0)
-          times_mixed_slice(a.data(), lo, lo + static_cast<Index>(r0) * r1, br.w, r0, r1, b.data());
+          times_mixed_slice(a, lo, lo + static_cast<Index>(r0) * r1, br.w, r0, r1, b);
         else
-          times_slice(a.data(), lo, r0, r1, b.data());
-        std::swap(a, b);
+          times_slice(a, lo, r0, r1, b);
       }
-      out(p) = a[0];
+      out(i) = partial[static_cast<std::size_t>(d) * rmax];
     }
   }
   return out;

@@ -177,3 +177,27 @@ TEST_CASE("interpolation is exact for multilinear functions and categorical node
   edge << 1.0, 0.0, 1;
   CHECK(t.eval(g, out)(0) == Approx(t.eval(g, edge)(0)));
 }
+
+TEST_CASE("points sharing leading coordinates evaluate exactly as they do alone, in any batch order", "[tt]") {
+  // Many points share their first one, two or three coordinates (a lookahead's candidates, a cross's
+  // fibres), batches are larger than one parallel chunk, and one coordinate is NaN (clamped to the
+  // axis's first node): each value must be the one the point gets evaluated on its own, bit for bit.
+  const Grid g({Axis::continuous("a", -1, 1, 9), Axis::continuous("b", 0, 2, 7), Axis::continuous("c", -3, 3, 11),
+                Axis::categorical("f", {0, 1, 2, 3})});
+  const TensorTrain t = random_tt(g.sizes(), 5, 4);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> ua(-1.2, 1.2), ub(-0.1, 2.1), uc(-3.5, 3.5);
+  std::uniform_int_distribution<int> uf(0, 3), share(0, 3);
+  PointBatch x(1500, 4);
+  for (int p = 0; p < x.rows(); ++p) {
+    x.row(p) << ua(rng), ub(rng), uc(rng), uf(rng);
+    const int m = share(rng);
+    if (p > 0) x.row(p).head(m) = x.row(p - 1).head(m);  // copy a prefix of the previous point
+  }
+  x(700, 1) = std::nan("");
+  const Eigen::VectorXd v = t.eval(g, x);
+  for (int p = 0; p < x.rows(); ++p) {
+    const Eigen::VectorXd alone = t.eval(g, x.row(p));
+    CHECK(v(p) == alone(0));
+  }
+}
