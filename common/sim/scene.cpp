@@ -201,7 +201,7 @@ std::string mjcf(const SceneSpec& s) {
     x << "    <velocity name=\"" << names::kHandJoints[j] << "_vel\" joint=\"" << names::kHandJoints[j] << "\" kv=\"" << num(kv) << "\"/>\n";
   }
   for (int f = 0; f < 2; ++f)
-    x << "    <position name=\"" << names::kFingers[f] << "\" joint=\"" << names::kFingers[f] << "\" kp=\"2000\" forcelimited=\"true\" forcerange=\""
+    x << "    <position name=\"" << names::kFingers[f] << "\" joint=\"" << names::kFingers[f] << "\" kp=\"" << num(kFingerServoGain) << "\" forcelimited=\"true\" forcerange=\""
       << num(-p.grip_force_n) << ' ' << num(p.grip_force_n) << "\"/>\n";
   x << "  </actuator>\n";
   x << "</mujoco>\n";

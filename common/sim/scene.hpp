@@ -65,4 +65,7 @@ double object_foot_proud();
 /// pads form a pusher pusher_radius thick on each side of the grasp point.
 Eigen::Vector3d pad_half_size(const SceneSpec& spec);
 
+/// Stiffness of each finger's force-limited position servo, N/m (force clipped to grip_force).
+inline constexpr double kFingerServoGain = 2000.0;
+
 }  // namespace lsp::sim

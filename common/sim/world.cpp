@@ -181,7 +181,7 @@ void SimWorld::set_hand(const HandPose& h, double opening) {
   }
   for (int f = 0; f < 2; ++f) {
     d_->qpos[finger_qpos_[f]] = opening;
-    d_->ctrl[act_finger_[f]] = opening;
+    d_->ctrl[act_finger_[f]] = finger_target(opening);
   }
   mj_forward(m_, d_);
 }
@@ -297,8 +297,16 @@ void SimWorld::command_hand(const HandPose& target, const Eigen::Matrix<double, 
   }
 }
 
-void SimWorld::command_gripper(double opening) {
+double SimWorld::finger_target(double opening) const {
   const double o = std::clamp(opening, 0.0, spec_.physics.finger_open_m);
+  // Closing: the servo's target lies grip_force / gain inside the closed position, so that it presses
+  // with its whole force limit at any opening. With target 0 a pad held by something q thick pressed
+  // with gain q only: 20 N on the hook's 0.02 m handle instead of the 30 N of grip_force.
+  return o > 0.0 ? o : -spec_.physics.grip_force_n / kFingerServoGain;
+}
+
+void SimWorld::command_gripper(double opening) {
+  const double o = finger_target(opening);
   for (int f = 0; f < 2; ++f) d_->ctrl[act_finger_[f]] = o;
 }
 

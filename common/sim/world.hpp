@@ -85,7 +85,7 @@ class SimWorld {
     bool reach = false, box = false, speed = false, rate = false;
   };
   const Clipped& last_clipped() const { return clipped_; }
-  /// Finger target opening, m in [0, finger_open]; 0 squeezes with grip_force.
+  /// Finger target opening, m in [0, finger_open]; 0 squeezes with grip_force whatever is held.
   void command_gripper(double opening_m);
   /// External force on the object's centre, N (world frame); zero to stop.
   void set_object_force(const Eigen::Vector3d& force_n);
@@ -120,6 +120,9 @@ class SimWorld {
   const mjData_* data() const { return d_; }
 
  private:
+  /// The finger servos' target for an opening (see command_gripper).
+  double finger_target(double opening_m) const;
+
   SceneSpec spec_;
   mjModel_* m_ = nullptr;
   mjData_* d_ = nullptr;

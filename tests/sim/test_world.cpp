@@ -281,6 +281,42 @@ TEST_CASE("pull grips across the axis parallel to the wall when its goal is at t
   CHECK((c.target.position.head<2>() - o.head<2>()).norm() <= 1e-12);
 }
 
+TEST_CASE("closed fingers press with grip_force on a thin handle as on the block", "[sim]") {
+  // A force-limited position servo aimed at the closed position pushes with gain x opening only: on
+  // the hook's 0.02 m handle that would be 2000 N/m x 0.01 m = 20 N, below the 30 N limit.
+  sim::SceneSpec s;
+  s.name = "squeeze";
+  s.object_size = {0.05, 0.05, 0.05};
+  s.physics.object_mass_kg = 0.1;
+  s.has_tool = true;
+  s.table_x_lo = 0.1, s.table_x_hi = 1.1, s.table_y_lo = -0.5, s.table_y_hi = 0.5;
+  sim::SimWorld w(s);
+  const Eigen::Vector3d hook(0.3, -0.2, 0.0);
+  w.set_tool_pose(hook);
+  skills::Pose6 block;
+  block << 0.8, 0.2, 0.025, 0.0, 0.0, 0.0;
+  w.set_object_pose(block);
+  const auto finger_forces = [&] {
+    std::vector<double> f;
+    for (const char* name : sim::names::kFingers) f.push_back(w.data()->actuator_force[mj_name2id(w.model(), mjOBJ_ACTUATOR, name)]);
+    return f;
+  };
+  sim::HandPose hand;
+  hand.position << hook(0) + 0.2, hook(1), s.table_z + s.hook_height;
+  w.set_hand(hand, 0.5 * s.hook_thickness + 0.005);
+  w.command_gripper(0.0);
+  run(w, 0.5, [&](double) { w.command_hand(hand); });
+  REQUIRE(w.pads_touch_hook());
+  // The servo's force is clipped to the limit exactly.
+  for (double f : finger_forces()) CHECK(std::abs(f) == Approx(s.physics.grip_force_n).epsilon(1e-12));
+  hand.position << block(0), block(1), block(2) + 0.025;
+  w.set_hand(hand, 0.5 * s.object_size(0) + 0.005);
+  w.command_gripper(0.0);
+  run(w, 0.5, [&](double) { w.command_hand(hand); });
+  REQUIRE(w.pads_touch_object());
+  for (double f : finger_forces()) CHECK(std::abs(f) == Approx(s.physics.grip_force_n).epsilon(1e-12));
+}
+
 TEST_CASE("a hook carried by its handle's end clears a block it passes over, drooping in the pads", "[sim]") {
   // Held near one end, the hook swings down in the pads once the table no longer carries its far
   // end; the transfer must clear the block by what hangs below the hand then, not as it lay.
