@@ -60,6 +60,12 @@ PushSkill::PushSkill(const nlohmann::json& o) : Skill("push", 0.025, kTtpiPush +
   params_.add("contact_tolerance", 1e-3, "m", "LSP choice: gap below which the pusher counts as touching (a step moves it <= v_n dt)", 0.0, 0.1, true, false);
   params_.add("gap_max", 0.035, "m", std::string(kTtpiPush) + ": p_x in [-0.1, -0.065] m, i.e. gap up to 0.035 m", 0.0, 1.0, true, false);
   params_.add("face_switch_weight", 0.1, "1", "paper Eq. 10: weight 0.1 of c_f = 1 - delta(f_c - f_n)", 0.0, inf, false, false);
+  params_.add("face_switch_speed", 0.25, "m/s",
+              "LSP choice: the speed a pusher goes round the slider at to switch faces (the MuJoCo hand's max_speed, models/domains/*/geometry.json); the larger, the nearer the paper's free switch",
+              0.0, inf, true, true);
+  params_.add("face_switch_clearance", 0.02, "m",
+              "LSP choice: how far outside the faces the pusher's centre goes round the slider (the MuJoCo pads' footprint, 0.011 m, plus 0.01 m)", 0.0, 1.0, false,
+              false);
 
   const char* pos_src = "paper Sec. V-A: positions in [-0.5, 0.5] m; nodes: LSP default (odd, so 0 is a node)";
   params_.add_state_axis(AxisSpec::continuous("x", "m", pos_src, -0.5, 0.5, 101));
@@ -79,6 +85,8 @@ PushSkill::PushSkill(const nlohmann::json& o) : Skill("push", 0.025, kTtpiPush +
   mu_p_ = params_.get("mu_pusher");
   contact_tol_ = params_.get("contact_tolerance");
   w_face_ = params_.get("face_switch_weight");
+  switch_speed_ = params_.get("face_switch_speed");
+  switch_clearance_ = params_.get("face_switch_clearance");
   const double h = 0.5 * std::max(length_, width_);
   params_.state_axis("p_y").lo = -h;
   params_.state_axis("p_y").hi = h;
@@ -95,6 +103,29 @@ PushSkill::PushSkill(const nlohmann::json& o) : Skill("push", 0.025, kTtpiPush +
     vbox_(k, 0) = action_grid().axis(k).lo();
     vbox_(k, 1) = action_grid().axis(k).hi();
   }
+}
+
+double PushSkill::switch_travel(int from, int to, double p_y, double gap) const {
+  from = std::clamp(from, 0, 3), to = std::clamp(to, 0, 3);
+  if (from == to) return 0.0;
+  // The rectangle's sides in loop order 0 -> 1 -> 2 -> 3 -> 0: along side f its face's p_y falls from
+  // +h_t(f) to -h_t(f) (face f's tangent is the slider frame's y axis turned by f pi/2), and side f ends
+  // where side f + 1 begins.
+  const auto h_t = [&](int f) { return half_width(f) + switch_clearance_; };
+  const auto loop = [&](int f, double p) {
+    double s = 0.0;
+    for (int k = 0; k < f; ++k) s += 2.0 * h_t(k);
+    return s + h_t(f) - p;
+  };
+  const double perimeter = 2.0 * (h_t(0) + h_t(1)) * 2.0;
+  const double p_from = std::clamp(p_y, -half_width(from), half_width(from)), p_to = std::clamp(p_y, -half_width(to), half_width(to));
+  const double d = std::abs(loop(to, p_to) - loop(from, p_from));
+  const double leg = std::abs(switch_clearance_ - pusher_radius_ - gap);
+  return 2.0 * leg + std::min(d, perimeter - d);
+}
+
+double PushSkill::switch_steps(int from, int to, double p_y, double gap) const {
+  return switch_travel(from, to, p_y, gap) / (switch_speed_ * dt());
 }
 
 ContactMode PushSkill::mode(const Eigen::Ref<const Eigen::RowVectorXd>& x, const Eigen::Ref<const Eigen::RowVectorXd>& u) const {
@@ -149,8 +180,14 @@ void PushSkill::reward(const tt::PointBatch& x, const tt::PointBatch& u, Eigen::
     const double pos = std::sqrt(x(p, kX) * x(p, kX) + x(p, kY) * x(p, kY));
     const double ori = std::abs(wrap_angle(x(p, kTheta)));
     const double act = std::sqrt(u(p, kVn) * u(p, kVn) + u(p, kVt) * u(p, kVt));
-    const double cf = face_index(x(p, kFace)) != face_index(u(p, kNextFace)) ? 1.0 : 0.0;
-    r(p) = -(cost(pos, ori, act) + w_face_ * cf);
+    const int fc = face_index(x(p, kFace)), fn = face_index(u(p, kNextFace));
+    double sw = 0.0;
+    if (fc != fn) {
+      const double n = switch_steps(fc, fn, x(p, kPy), std::max(0.0, x(p, kGap)));
+      const double still = 1.0 - gamma() < 1e-12 ? n : (1.0 - std::pow(gamma(), n)) / (1.0 - gamma());
+      sw = w_face_ + cost(0.0, 0.0, switch_speed_) * still;
+    }
+    r(p) = -(cost(pos, ori, act) + sw);
   }
 }
 

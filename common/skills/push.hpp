@@ -15,10 +15,20 @@
 // 1 the -y face towards +y, 2 the +x face towards -x, 3 the +y face towards -y.
 // One step (explicit Euler, dt):
 //  - f_n != f_c: the pusher moves to face f_n (same gap and p_y, p_y clipped to that face) and the step
-//    continues on that face as below; the reward charges the face-switch term c_f. As in the TTPI
-//    reference pushing model, where the next state's face is the action's. Why not a step of its own:
-//    measured (quick profile, exact greedy policy), a switch that costs a whole motionless step makes
-//    V depend on f_c far more (V rank 100 vs 70 at iteration 19) and validation success 0.78 vs 0.94.
+//    continues on that face as below. As in the TTPI reference pushing model, where the next state's
+//    face is the action's. Why not a step of its own: measured (quick profile, exact greedy policy), a
+//    switch that costs a whole motionless step makes V depend on f_c far more (V rank 100 vs 70 at
+//    iteration 19) and validation success 0.78 vs 0.94.
+// Reward: the paper's Eq. 10 (pose and action costs, w_f c_f for a switch) plus, for a switch, the
+// path a real pusher takes: round the slider, switch_travel(...) m at face_switch_speed v, i.e.
+// n = travel / (v dt) steps. The reward charges that motion as Eq. 10's action term charges any
+// pusher motion, w_a v per step, discounted over the n steps: w_a v (1 - gamma^n) / (1 - gamma)
+// (about 0.07 for a neighbouring face, 0.11 for the opposite one, beside w_f = 0.1). Without it (the
+// paper's model) the optimal way to turn the slider in place is a couple: opposite faces in turn, a
+// switch every step, each of which takes a real pusher about 1.5 s. Why not also the time the slider
+// stands still meanwhile (n steps of the state's pose cost): the quick profile's V is "22 steps, then
+// rest", within which no switch earns that back; the policy stopped switching and mostly failed
+// (docs/decisions/execution.md).
 //  - gap > contact_tolerance (separated): the slider stays still, the pusher moves: gap -= v_n dt,
 //    p_y += v_t dt.
 //  - in contact: sticking / sliding up / sliding down by the motion cone (pusher_slider_motion), the
@@ -81,12 +91,18 @@ class PushSkill final : public Skill {
   /// p_x of the pusher centre when it touches face f (gap 0), m (negative).
   double contact_p_x(int f) const { return -(half_depth(f) + pusher_radius_); }
   double contact_tolerance() const { return contact_tol_; }
+  /// Path of a pusher going from face `from` to face `to` round the slider, m: out from its gap to the
+  /// rectangle face_switch_clearance outside the faces, along it the shorter way to p_y on the new
+  /// face (clipped to it), and in again to the same gap. 0 when from == to.
+  double switch_travel(int from, int to, double p_y, double gap) const;
+  /// Steps a face switch takes: switch_travel / (face_switch_speed dt).
+  double switch_steps(int from, int to, double p_y, double gap) const;
   /// Contact mode the given state/action row would step in (for tests and diagnostics).
   ContactMode mode(const Eigen::Ref<const Eigen::RowVectorXd>& x, const Eigen::Ref<const Eigen::RowVectorXd>& u) const;
 
  private:
   double length_ = 0.12, width_ = 0.12, pusher_radius_ = 0.005, mu_p_ = 0.3, contact_tol_ = 1e-3;
-  double w_face_ = 0.1;
+  double w_face_ = 0.1, switch_speed_ = 0.25, switch_clearance_ = 0.02;
   double c_ = 0.0;
   Eigen::Matrix<double, 6, 2> box_;  // state box (lo, hi) per column
   Eigen::Matrix<double, 2, 2> vbox_; // (v_n, v_t) box

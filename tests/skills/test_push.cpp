@@ -131,7 +131,7 @@ TEST_CASE("separation leaves the slider still while the pusher approaches", "[sk
   CHECK(xn(0, 5) == 2.0);
 }
 
-TEST_CASE("a face switch pushes on the new face in the same step and costs c_f", "[skills][push]") {
+TEST_CASE("a face switch pushes on the new face in the same step and costs c_f and its travel", "[skills][push]") {
   const PushSkill s;
   // In contact on face 0; the action switches to face 3. The step must be the one taken from face 3.
   const PointBatch x = row({0.2, -0.3, 1.0, 0.0, 0.05, 0.0}), x_on3 = row({0.2, -0.3, 1.0, 0.0, 0.05, 3.0});
@@ -151,8 +151,40 @@ TEST_CASE("a face switch pushes on the new face in the same step and costs c_f",
   Eigen::VectorXd r1(1), r2(1);
   s.reward(x, stay, r1);
   s.reward(x, sw, r2);
-  // Eq. 10: the same state and velocities differ only by 0.1 c_f with c_f = 1.
-  CHECK(r1(0) - r2(0) == Approx(0.1).margin(kTol));
+  // Eq. 10's 0.1 c_f (c_f = 1) plus the pusher's path as Eq. 10's action term 0.01 ||u|| charges it:
+  // from p_y 0.05 on face 0 out 0.015 m (clearance 0.02 less the radius), 0.03 m up to the corner,
+  // 0.08 m along face 3's side to p_y 0.05 of face 3 and in again: 0.19 m at 0.25 m/s, 30.4 steps of
+  // 0.025 s, each costing 0.01 x 0.25, discounted.
+  const double n = 0.19 / (0.25 * s.dt());
+  CHECK(s.switch_steps(0, 3, 0.05, 0.0) == Approx(n).margin(kTol));
+  const double travel = 0.01 * 0.25 * (1.0 - std::pow(s.gamma(), n)) / (1.0 - s.gamma());
+  CHECK(travel == Approx(0.0658).margin(1e-4));
+  CHECK(r1(0) - r2(0) == Approx(0.1 + travel).margin(kTol));
+  // The same wherever the slider is.
+  Eigen::VectorXd r3(1), r4(1);
+  s.reward(row({-0.4, 0.1, -2.0, 0.0, 0.05, 0.0}), stay, r3);
+  s.reward(row({-0.4, 0.1, -2.0, 0.0, 0.05, 0.0}), sw, r4);
+  CHECK(r3(0) - r4(0) == Approx(0.1 + travel).margin(kTol));
+}
+
+TEST_CASE("a face switch's travel is the shorter way round the slider", "[skills][push]") {
+  // Square 0.12 m slider, clearance 0.02 m: the pusher's path round it is the square of half side
+  // 0.08 m (perimeter 0.64 m), each way out or in 0.02 - 0.005 - gap.
+  const PushSkill sq;
+  CHECK(sq.switch_travel(1, 1, 0.03, 0.0) == 0.0);
+  CHECK(sq.switch_travel(0, 1, 0.0, 0.0) == Approx(0.03 + 0.16).margin(kTol));
+  CHECK(sq.switch_travel(0, 1, 0.05, 0.0) == Approx(0.03 + 0.13 + 0.03).margin(kTol));  // the corner is 0.13 m away
+  CHECK(sq.switch_travel(0, 3, 0.05, 0.0) == Approx(0.03 + 0.03 + 0.13).margin(kTol));
+  CHECK(sq.switch_travel(3, 0, 0.0, 0.0) == Approx(0.03 + 0.16).margin(kTol));  // across the loop's seam
+  CHECK(sq.switch_travel(0, 2, 0.05, 0.0) == Approx(0.03 + 0.32).margin(kTol));  // half the way either way
+  CHECK(sq.switch_travel(2, 0, -0.04, 0.01) == Approx(2 * 0.005 + 0.32).margin(kTol));
+  // A 0.2 x 0.1 m slider: sides of half length 0.07 (faces 0, 2) and 0.12 m (faces 1, 3). From p_y
+  // 0.09 on face 1 to face 0, p_y clipped to 0.05 there: 0.03 m to the corner, 0.12 m along face 0's
+  // side; the other way 0.76 - 0.15 m.
+  const PushSkill re({{"slider_length", 0.2}, {"slider_width", 0.1}});
+  CHECK(re.switch_travel(1, 0, 0.09, 0.0) == Approx(0.03 + 0.15).margin(kTol));
+  CHECK(re.switch_travel(0, 1, 0.0, 0.0) == Approx(0.03 + 0.07 + 0.12).margin(kTol));
+  CHECK(re.switch_steps(0, 1, 0.0, 0.0) == Approx(0.22 / (0.25 * re.dt())).margin(kTol));
 }
 
 TEST_CASE("rectangular slider: limit surface c is the mean distance from the centre", "[skills][push]") {
