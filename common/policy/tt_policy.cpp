@@ -39,6 +39,19 @@ TtPolicy::TtPolicy(tt::TensorTrain model, tt::Grid state_grid, tt::Grid action_g
   if (!(err <= 1e-6))
     throw std::invalid_argument("TtPolicy: action cores of the model are not right-orthonormal (error " + std::to_string(err) +
                                 " > 1e-6); build it with prepare_for_top_k or TtPolicy::from_advantage");
+  const std::vector<int> sizes = action_grid_.sizes();
+  long long count = 1;
+  for (int s : sizes) count *= s;
+  if (config_.top_k >= count) {
+    every_action_.resize(static_cast<Eigen::Index>(count), action_grid_.dims());
+    for (Eigen::Index j = 0; j < every_action_.rows(); ++j) {
+      Eigen::Index rest = j;  // the last axis varies fastest
+      for (int a = action_grid_.dims() - 1; a >= 0; --a) {
+        every_action_(j, a) = static_cast<int>(rest % sizes[a]);
+        rest /= sizes[a];
+      }
+    }
+  }
 }
 
 TtPolicy TtPolicy::from_advantage(const tt::TensorTrain& advantage, tt::Grid state_grid, tt::Grid action_grid, TtPolicyConfig config) {
@@ -89,12 +102,20 @@ void TtPolicy::check_lookahead(const Lookahead& look) const {
   if (look.value->sizes() != state_grid_.sizes()) throw std::invalid_argument("TtPolicy: lookahead value does not match the state grid");
 }
 
-void TtPolicy::refine(const tt::PointBatch& x, const tt::TopKResult& top, const Lookahead& look, tt::PointBatch& u) const {
-  const Eigen::Index n = x.rows(), k = top.k;
+tt::IndexBatch TtPolicy::candidates(const tt::PrefixContraction& prefix, Eigen::Index n) const {
+  if (every_action_.rows() > 0) return every_action_.replicate(n, 1);
+  tt::TopKConfig tk;
+  tk.k = config_.top_k;
+  tk.check_orthonormal = false;
+  return tt::top_k_beam(model_, prefix, tk).candidates;
+}
+
+void TtPolicy::refine(const tt::PointBatch& x, const tt::IndexBatch& candidates, const Lookahead& look, tt::PointBatch& u) const {
+  const Eigen::Index n = x.rows(), k = candidates.rows() / n;
   // All N k candidate (state, action) pairs in one batch: one step, one reward, one V evaluation.
   tt::PointBatch xs(n * k, x.cols());
   for (Eigen::Index p = 0; p < n; ++p) xs.middleRows(p * k, k) = x.row(p).replicate(k, 1);
-  const tt::PointBatch us = action_grid_.values(top.candidates);
+  const tt::PointBatch us = action_grid_.values(candidates);
   tt::PointBatch xn;
   Eigen::VectorXd r(n * k);
   look.skill->reward(xs, us, r);
@@ -103,7 +124,7 @@ void TtPolicy::refine(const tt::PointBatch& x, const tt::TopKResult& top, const 
   u.resize(n, action_grid_.dims());
   for (Eigen::Index p = 0; p < n; ++p) {
     Eigen::Index j = 0;
-    // Ties keep the earlier (higher-A) candidate, so the refinement is deterministic.
+    // Ties keep the earlier candidate (higher A, or lower index), so the refinement is deterministic.
     for (Eigen::Index c = 1; c < k; ++c)
       if (q(p * k + c) > q(p * k + j)) j = c;
     u.row(p) = us.row(p * k + j);
@@ -119,10 +140,8 @@ void TtPolicy::act(const tt::PointBatch& x, const Lookahead& look, tt::PointBatc
     u.resize(0, action_grid_.dims());
     return;
   }
-  tt::TopKConfig tk;
-  tk.k = config_.top_k;
-  tk.check_orthonormal = false;
-  refine(x, tt::top_k_beam(model_, tt::condition_prefix(model_, state_grid_, x), tk), look, u);
+  // Every action as a candidate needs no conditioning of A on the states.
+  refine(x, every_action_.rows() > 0 ? candidates({}, x.rows()) : candidates(tt::condition_prefix(model_, state_grid_, x), x.rows()), look, u);
 }
 
 void TtPolicy::act(const tt::IndexBatch& state_idx, const Lookahead& look, tt::PointBatch& u) const {
@@ -134,10 +153,8 @@ void TtPolicy::act(const tt::IndexBatch& state_idx, const Lookahead& look, tt::P
     u.resize(0, action_grid_.dims());
     return;
   }
-  tt::TopKConfig tk;
-  tk.k = config_.top_k;
-  tk.check_orthonormal = false;
-  refine(state_grid_.values(state_idx), tt::top_k_beam(model_, tt::condition_prefix(model_, state_idx), tk), look, u);
+  refine(state_grid_.values(state_idx),
+         every_action_.rows() > 0 ? candidates({}, state_idx.rows()) : candidates(tt::condition_prefix(model_, state_idx), state_idx.rows()), look, u);
 }
 
 PolicyFunction TtPolicy::function(const Lookahead& look) const {

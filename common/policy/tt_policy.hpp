@@ -60,7 +60,8 @@ class TtPolicy {
   tt::IndexBatch act_indices(const tt::PointBatch& x) const;
 
   /// Actions refined by one-step lookahead among the top-k candidates (continuous or grid-node states).
-  /// Throws std::invalid_argument when the lookahead's skill or value does not match the grids.
+  /// When top_k covers every action the candidates are all actions in index order (no beam over A:
+  /// the lookahead alone decides, ties to the lower index). Throws std::invalid_argument when the lookahead's skill or value does not match the grids.
   void act(const tt::PointBatch& x, const Lookahead& look, tt::PointBatch& u) const;
   void act(const tt::IndexBatch& state_idx, const Lookahead& look, tt::PointBatch& u) const;
 
@@ -74,13 +75,17 @@ class TtPolicy {
   const TtPolicyConfig& config() const { return config_; }
 
  private:
-  void refine(const tt::PointBatch& x, const tt::TopKResult& top, const Lookahead& look, tt::PointBatch& u) const;
+  /// Candidates per state, (N k) x action dims: the top-k of A, or every action when top_k covers them.
+  tt::IndexBatch candidates(const tt::PrefixContraction& prefix, Eigen::Index n) const;
+  void refine(const tt::PointBatch& x, const tt::IndexBatch& candidates, const Lookahead& look, tt::PointBatch& u) const;
   void check_lookahead(const Lookahead& look) const;
 
   tt::TensorTrain model_;
   tt::Grid state_grid_;
   tt::Grid action_grid_;
   TtPolicyConfig config_;
+  /// All action multi-indices in index order when top_k covers them (else empty).
+  tt::IndexBatch every_action_;
 };
 
 }  // namespace lsp::policy
