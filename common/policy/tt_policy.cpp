@@ -1,5 +1,6 @@
 #include "common/policy/tt_policy.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -102,32 +103,43 @@ void TtPolicy::check_lookahead(const Lookahead& look) const {
   if (look.value->sizes() != state_grid_.sizes()) throw std::invalid_argument("TtPolicy: lookahead value does not match the state grid");
 }
 
-tt::IndexBatch TtPolicy::candidates(const tt::PrefixContraction& prefix, Eigen::Index n) const {
-  if (every_action_.rows() > 0) return every_action_.replicate(n, 1);
+tt::IndexBatch TtPolicy::top_candidates(const tt::PrefixContraction& prefix) const {
   tt::TopKConfig tk;
   tk.k = config_.top_k;
   tk.check_orthonormal = false;
   return tt::top_k_beam(model_, prefix, tk).candidates;
 }
 
-void TtPolicy::refine(const tt::PointBatch& x, const tt::IndexBatch& candidates, const Lookahead& look, tt::PointBatch& u) const {
-  const Eigen::Index n = x.rows(), k = candidates.rows() / n;
-  // All N k candidate (state, action) pairs in one batch: one step, one reward, one V evaluation.
-  tt::PointBatch xs(n * k, x.cols());
-  for (Eigen::Index p = 0; p < n; ++p) xs.middleRows(p * k, k) = x.row(p).replicate(k, 1);
-  const tt::PointBatch us = action_grid_.values(candidates);
-  tt::PointBatch xn;
-  Eigen::VectorXd r(n * k);
-  look.skill->reward(xs, us, r);
-  look.skill->step(xs, us, xn);
-  const Eigen::VectorXd q = r + look.skill->gamma() * look.value->eval(state_grid_, xn);
+void TtPolicy::refine(const tt::PointBatch& x, const tt::IndexBatch& top, const Lookahead& look, tt::PointBatch& u) const {
+  const bool every = top.rows() == 0;
+  const Eigen::Index n = x.rows(), k = every ? every_action_.rows() : top.rows() / n;
+  const tt::PointBatch every_u = every ? action_grid_.values(every_action_) : tt::PointBatch();
   u.resize(n, action_grid_.dims());
-  for (Eigen::Index p = 0; p < n; ++p) {
-    Eigen::Index j = 0;
-    // Ties keep the earlier candidate (higher A, or lower index), so the refinement is deterministic.
-    for (Eigen::Index c = 1; c < k; ++c)
-      if (q(p * k + c) > q(p * k + j)) j = c;
-    u.row(p) = us.row(p * k + j);
+  // Blocks of about 4096 (state, action) pairs, each one step, one reward and one V evaluation: the
+  // buffers are reused and stay in cache, where N k rows at once were fresh pages every call (their
+  // page faults took a fifth of push's training).
+  const Eigen::Index block = std::max<Eigen::Index>(1, 4096 / k);
+  tt::PointBatch xs, us, xn;
+  Eigen::VectorXd r, q;
+  for (Eigen::Index p0 = 0; p0 < n; p0 += block) {
+    const Eigen::Index b = std::min(block, n - p0);
+    xs.resize(b * k, x.cols());
+    for (Eigen::Index p = 0; p < b; ++p) xs.middleRows(p * k, k) = x.row(p0 + p).replicate(k, 1);
+    if (every)
+      us = every_u.replicate(b, 1);
+    else
+      us = action_grid_.values(top.middleRows(p0 * k, b * k));
+    r.resize(b * k);
+    look.skill->reward(xs, us, r);
+    look.skill->step(xs, us, xn);
+    q = r + look.skill->gamma() * look.value->eval(state_grid_, xn);
+    for (Eigen::Index p = 0; p < b; ++p) {
+      Eigen::Index j = 0;
+      // Ties keep the earlier candidate (higher A, or lower index), so the refinement is deterministic.
+      for (Eigen::Index c = 1; c < k; ++c)
+        if (q(p * k + c) > q(p * k + j)) j = c;
+      u.row(p0 + p) = us.row(p * k + j);
+    }
   }
 }
 
@@ -141,7 +153,7 @@ void TtPolicy::act(const tt::PointBatch& x, const Lookahead& look, tt::PointBatc
     return;
   }
   // Every action as a candidate needs no conditioning of A on the states.
-  refine(x, every_action_.rows() > 0 ? candidates({}, x.rows()) : candidates(tt::condition_prefix(model_, state_grid_, x), x.rows()), look, u);
+  refine(x, every_action_.rows() > 0 ? tt::IndexBatch() : top_candidates(tt::condition_prefix(model_, state_grid_, x)), look, u);
 }
 
 void TtPolicy::act(const tt::IndexBatch& state_idx, const Lookahead& look, tt::PointBatch& u) const {
@@ -153,8 +165,8 @@ void TtPolicy::act(const tt::IndexBatch& state_idx, const Lookahead& look, tt::P
     u.resize(0, action_grid_.dims());
     return;
   }
-  refine(state_grid_.values(state_idx),
-         every_action_.rows() > 0 ? candidates({}, state_idx.rows()) : candidates(tt::condition_prefix(model_, state_idx), state_idx.rows()), look, u);
+  refine(state_grid_.values(state_idx), every_action_.rows() > 0 ? tt::IndexBatch() : top_candidates(tt::condition_prefix(model_, state_idx)),
+         look, u);
 }
 
 PolicyFunction TtPolicy::function(const Lookahead& look) const {

@@ -75,9 +75,10 @@ class TtPolicy {
   const TtPolicyConfig& config() const { return config_; }
 
  private:
-  /// Candidates per state, (N k) x action dims: the top-k of A, or every action when top_k covers them.
-  tt::IndexBatch candidates(const tt::PrefixContraction& prefix, Eigen::Index n) const;
-  void refine(const tt::PointBatch& x, const tt::IndexBatch& candidates, const Lookahead& look, tt::PointBatch& u) const;
+  /// The top-k actions of A per state, (N k) x action dims, best first.
+  tt::IndexBatch top_candidates(const tt::PrefixContraction& prefix) const;
+  /// Lookahead among `top` (rows [p k, (p + 1) k) for state p), or among every action when `top` is empty.
+  void refine(const tt::PointBatch& x, const tt::IndexBatch& top, const Lookahead& look, tt::PointBatch& u) const;
   void check_lookahead(const Lookahead& look) const;
 
   tt::TensorTrain model_;
