@@ -155,6 +155,38 @@ Eigen::VectorXd TensorTrain::eval(const IndexBatch& idx) const {
   return out;
 }
 
+namespace {
+
+// Points [begin, end) of x: out(i) = T(x_i), interpolated. partial[k] holds the product of the first k
+// mixed slices for point `last` (partial[0] = 1). AVX's four lanes where the CPU has them (chosen when
+// the program loads), without FMA: each lane does the default build's multiply-then-add, so every
+// machine computes the same bits.
+__attribute__((target_clones("avx2", "default"))) void eval_points(const std::vector<std::vector<double>>& slices, const std::vector<int>& ranks,
+                                                                    const Grid& grid, const PointBatch& x, Index begin, Index end, int rmax,
+                                                                    double* partial, Index& last, Eigen::VectorXd& out) {
+  const int d = static_cast<int>(x.cols());
+  for (Index i = begin; i < end; ++i) {
+    int shared = 0;
+    if (i == last + 1)
+      while (shared < d && x(i, shared) == x(i - 1, shared)) ++shared;
+    last = i;
+    for (int k = shared; k < d; ++k) {
+      const int r0 = ranks[k], r1 = ranks[k + 1];
+      const double* a = partial + static_cast<Index>(k) * rmax;
+      double* b = partial + static_cast<Index>(k + 1) * rmax;
+      const Bracket br = grid.axis(k).bracket(x(i, k));
+      const double* lo = slices[k].data() + static_cast<Index>(br.lo) * r0 * r1;
+      if (br.w > 0.0)
+        times_mixed_slice(a, lo, lo + static_cast<Index>(r0) * r1, br.w, r0, r1, b);
+      else
+        times_slice(a, lo, r0, r1, b);
+    }
+    out(i) = partial[static_cast<std::size_t>(d) * rmax];
+  }
+}
+
+}  // namespace
+
 Eigen::VectorXd TensorTrain::eval(const Grid& grid, const PointBatch& x) const {
   if (grid.dims() != dims() || grid.sizes() != sizes_) throw std::invalid_argument("TensorTrain::eval: grid does not match the TT's dimensions");
   if (x.cols() != dims()) throw std::invalid_argument("TensorTrain::eval: point batch has " + std::to_string(x.cols()) + " columns, expected " + std::to_string(dims()));
@@ -169,31 +201,16 @@ Eigen::VectorXd TensorTrain::eval(const Grid& grid, const PointBatch& x) const {
   // value functions have.)
   // A team only for batches that fill more than one chunk: a policy asking for one point per control
   // period would otherwise wake (and, on a busy machine, wait for) every thread on each call.
+  const Index chunks = (n + kPointChunk - 1) / kPointChunk;
+  const std::vector<int> ranks = this->ranks();
 #pragma omp parallel if (n > kPointChunk)
   {
-    // partial[k]: the product of the first k mixed slices for the point last walked (partial[0] = 1).
     std::vector<double> partial(static_cast<std::size_t>(d + 1) * rmax);
     partial[0] = 1.0;
     Index last = -2;
-#pragma omp for schedule(static, kPointChunk)
-    for (Index i = 0; i < n; ++i) {
-      int shared = 0;
-      if (i == last + 1)
-        while (shared < d && x(i, shared) == x(i - 1, shared)) ++shared;
-      last = i;
-      for (int k = shared; k < d; ++k) {
-        const int r0 = rank(k), r1 = rank(k + 1);
-        const double* a = partial.data() + static_cast<Index>(k) * rmax;
-        double* b = partial.data() + static_cast<Index>(k + 1) * rmax;
-        const Bracket br = grid.axis(k).bracket(x(i, k));
-        const double* lo = slices_[k].data() + static_cast<Index>(br.lo) * r0 * r1;
-        if (br.w > 0.0)
-          times_mixed_slice(a, lo, lo + static_cast<Index>(r0) * r1, br.w, r0, r1, b);
-        else
-          times_slice(a, lo, r0, r1, b);
-      }
-      out(i) = partial[static_cast<std::size_t>(d) * rmax];
-    }
+#pragma omp for schedule(static, 1)
+    for (Index c = 0; c < chunks; ++c)
+      eval_points(slices_, ranks, grid, x, c * kPointChunk, std::min(n, (c + 1) * kPointChunk), rmax, partial.data(), last, out);
   }
   return out;
 }
