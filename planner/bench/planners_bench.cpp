@@ -110,6 +110,8 @@ double cumulative_reward(const planner::Solution& s, const planner::SkillLibrary
 struct RunOutcome {
   bool solved = false;
   double first_s = kNaN, elapsed_s = 0.0, reward = kNaN, length = kNaN, error = kNaN;
+  /// Eq. 8's value term of the best solution: the sum of its steps' values, in reward units.
+  double value_term = kNaN;
   int solutions = 0;
   std::string best, families, status;
   std::vector<std::string> skeletons;
@@ -132,6 +134,8 @@ RunOutcome run_one(const planner::PlanningDomain& d, const planner::SkillLibrary
   o.length = static_cast<double>(best.actions.size());
   o.error = best.evaluation.final_error;
   o.reward = cumulative_reward(best, lib, range);
+  o.value_term = 0.0;
+  for (double v : best.evaluation.values) o.value_term += v;
   std::set<std::string> fam;
   for (const auto& s : r.solutions) fam.insert(bench::join_actions(s.actions));
   for (const auto& f : fam) o.families += (o.families.empty() ? "" : ";") + f, o.skeletons.push_back(f);
@@ -165,7 +169,7 @@ void run(const PlannersConfig& cfg) {
 
   report::Table raw;
   raw.columns = {"domain", "target", "method", "symbolic_goal", "solved", "first_solution_s", "elapsed_s", "solutions", "best_skeleton",
-                 "sequence_length", "cumulative_reward", "final_error", "status", "skeletons"};
+                 "sequence_length", "cumulative_reward", "value_term", "final_error", "status", "skeletons"};
   const std::vector<std::string> methods = {"lsp", "lsp_goal", "stap"};
   std::map<std::string, std::map<std::string, std::vector<RunOutcome>>> out;  // domain -> method -> per target
   for (const auto& d : domains) {
@@ -189,7 +193,7 @@ void run(const PlannersConfig& cfg) {
         spdlog::info("{} target {} {}: {} ({} solutions, first {:.3f} s, total {:.3f} s, error {:.4f}, reward {:.2f}) {}", d.name, i, m,
                      o.solved ? o.best : "no solution", o.solutions, o.first_s, o.elapsed_s, o.error, o.reward, o.status);
         raw.add_row({d.name, std::to_string(i), m, m == "lsp" ? "0" : "1", o.solved ? "1" : "0", fixed(o.first_s, 6), fixed(o.elapsed_s, 6),
-                     std::to_string(o.solutions), o.best, fixed(o.length, 0), fixed(o.reward, 6), fixed(o.error, 6), o.status, o.families});
+                     std::to_string(o.solutions), o.best, fixed(o.length, 0), fixed(o.reward, 6), fixed(o.value_term, 6), fixed(o.error, 6), o.status, o.families});
         out[d.name][m].push_back(o);
       }
     }
@@ -212,6 +216,8 @@ void run(const PlannersConfig& cfg) {
     t.add_row({d.name, "cumulative reward (normalised V, w/o goal for LSP)", fixed(mean_std(collect(d.name, "lsp", &RunOutcome::reward)), 2),
                pc(p.lsp_reward, p.lsp_reward_sd, 2), fixed(mean_std(collect(d.name, "stap", &RunOutcome::reward)), 2),
                pc(p.stap_reward, p.stap_reward_sd, 2)});
+    t.add_row({d.name, "value term of Eq. 8 (sum of the steps' V, reward units)", fixed(mean_std(collect(d.name, "lsp", &RunOutcome::value_term)), 2),
+               "NA", fixed(mean_std(collect(d.name, "stap", &RunOutcome::value_term)), 2), "NA"});
     t.add_row({d.name, "sequence length", fixed(mean_std(collect(d.name, "lsp", &RunOutcome::length)), 1), pc(p.length, p.length_sd, 1),
                fixed(mean_std(collect(d.name, "stap", &RunOutcome::length)), 1), "—"});
     int solved_lsp = 0, solved_stap = 0;
@@ -288,7 +294,8 @@ void add_planners_bench(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "planners",
       "Table III: LSP (with and without the symbolic goal) and the STAP-style baseline on random targets per domain: time to the first "
-      "solution (s), cumulative reward (each step's value normalised to [0, 1] by its value TT's range), sequence length; LSP's skeleton "
+      "solution (s), cumulative reward (each step's value normalised to [0, 1] by its value TT's range) and Eq. 8's value term (the "
+      "steps' values summed, reward units), sequence length; LSP's skeleton "
       "families, first-solution median and final errors");
   sub->add_option("--store", cfg->store, "model store with the domains' skills (missing ones are trained with --train-profile) (default: models/store)");
   sub->add_option("--domains", cfg->domains, "directory of the domain folders (default: models/domains)");
@@ -304,7 +311,8 @@ void add_planners_bench(CLI::App& app) {
   sub->add_option("--threads", cfg->threads, "OpenMP threads, [1, 1024] (default: 1; on a busy machine also set OMP_WAIT_POLICY=passive)")->check(CLI::Range(1, 1024));
   sub->add_option("--csv", cfg->csv,
                   "write the raw rows: domain, target, method (lsp = no symbolic goal, lsp_goal, stap), symbolic_goal (0/1), solved (0/1), "
-                  "first_solution_s, elapsed_s, solutions, best_skeleton, sequence_length, cumulative_reward, final_error (m/rad), status, "
+                  "first_solution_s, elapsed_s, solutions, best_skeleton, sequence_length, cumulative_reward, value_term (Eq. 8's sum of the "
+                  "steps' values, reward units), final_error (m/rad), status, "
                   "skeletons (distinct, ';'-separated); NA where there is no solution");
   sub->add_option("--svg", cfg->svg, "write bar charts of time and cumulative reward per domain, ours next to the paper's");
   sub->callback([cfg] { run(*cfg); });

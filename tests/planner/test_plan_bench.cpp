@@ -55,15 +55,16 @@ TEST_CASE("lsp-plan-bench optimizers, planners and daemon run end to end on a ti
     CHECK(r.out.find("Table III") != std::string::npos);
     const Table t = read_csv(dir.path() / "plan.csv");
     CHECK(t.columns == std::vector<std::string>{"domain", "target", "method", "symbolic_goal", "solved", "first_solution_s", "elapsed_s",
-                                                "solutions", "best_skeleton", "sequence_length", "cumulative_reward", "final_error", "status",
-                                                "skeletons"});
+                                                "solutions", "best_skeleton", "sequence_length", "cumulative_reward", "value_term", "final_error",
+                                                "status", "skeletons"});
     CHECK(t.rows.size() == 9u);  // 3 domains x 1 target x (lsp, lsp_goal, stap)
-    check_numbers(t, {"target", "symbolic_goal", "solved", "elapsed_s", "solutions"}, {"first_solution_s", "sequence_length", "cumulative_reward", "final_error"});
+    check_numbers(t, {"target", "symbolic_goal", "solved", "elapsed_s", "solutions"}, {"first_solution_s", "sequence_length", "cumulative_reward", "value_term", "final_error"});
     for (const auto& row : t.rows) {
       INFO(row[0] << " " << row[2]);
       // Solved rows have every quality number; the normalised cumulative reward is at most the length.
       if (row[4] == "1") {
         CHECK(row[5] != "NA");
+        CHECK(row[11] != "NA");
         CHECK(std::stod(row[10]) >= 0.0);
         CHECK(std::stod(row[10]) <= std::stod(row[9]));
       } else {
