@@ -25,6 +25,17 @@ sim::SceneSpec box_scene() {
   return s;
 }
 
+// A 0.05 m block of 0.1 kg and the hook on a 1 m x 1 m table.
+sim::SceneSpec tool_scene(const std::string& name) {
+  sim::SceneSpec s;
+  s.name = name;
+  s.object_size = {0.05, 0.05, 0.05};
+  s.physics.object_mass_kg = 0.1;
+  s.has_tool = true;
+  s.table_x_lo = 0.1, s.table_x_hi = 1.1, s.table_y_lo = -0.5, s.table_y_hi = 0.5;
+  return s;
+}
+
 // Steps the world for `seconds` at the control period, calling `control(t)` before each period.
 template <class F>
 void run(sim::SimWorld& w, double seconds, F control) {
@@ -284,12 +295,7 @@ TEST_CASE("pull grips across the axis parallel to the wall when its goal is at t
 TEST_CASE("closed fingers press with grip_force on a thin handle as on the block", "[sim]") {
   // A force-limited position servo aimed at the closed position pushes with gain x opening only: on
   // the hook's 0.02 m handle that would be 2000 N/m x 0.01 m = 20 N, below the 30 N limit.
-  sim::SceneSpec s;
-  s.name = "squeeze";
-  s.object_size = {0.05, 0.05, 0.05};
-  s.physics.object_mass_kg = 0.1;
-  s.has_tool = true;
-  s.table_x_lo = 0.1, s.table_x_hi = 1.1, s.table_y_lo = -0.5, s.table_y_hi = 0.5;
+  sim::SceneSpec s = tool_scene("squeeze");
   sim::SimWorld w(s);
   const Eigen::Vector3d hook(0.3, -0.2, 0.0);
   w.set_tool_pose(hook);
@@ -320,12 +326,7 @@ TEST_CASE("closed fingers press with grip_force on a thin handle as on the block
 TEST_CASE("a hook carried by its handle's end clears a block it passes over, drooping in the pads", "[sim]") {
   // Held near one end, the hook swings down in the pads once the table no longer carries its far
   // end; the transfer must clear the block by what hangs below the hand then, not as it lay.
-  sim::SceneSpec s;
-  s.name = "hook";
-  s.object_size = {0.05, 0.05, 0.05};
-  s.physics.object_mass_kg = 0.1;
-  s.has_tool = true;
-  s.table_x_lo = 0.1, s.table_x_hi = 1.1, s.table_y_lo = -0.5, s.table_y_hi = 0.5;
+  sim::SceneSpec s = tool_scene("hook");
   // Heavy enough that its weight's torque about the grasp (about 0.3 kg x 9.81 x 0.23 m = 0.7 N m)
   // exceeds what the pads' torsional friction holds (2 x 0.01 mu_f x 30 N = 0.5 N m): it droops.
   s.physics.hook_mass_kg = 0.3;
