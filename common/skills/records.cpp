@@ -70,21 +70,22 @@ SkillRecord push_record() {
   r.phi = se2_phi;
   r.contact_columns = {3, 4, 5};
   r.execution = "pusher_face";
-  // push (not tiny): V rounded to rank <= 20, patience 5, pose nodes graded towards the goal. No
-  // final evaluation: its backups through the all-action lookahead cost more than the training
-  // (docs/decisions/values.md). quick starts from the value of resting forever, so its V is "22
-  // steps, then rest" (a lower bound) instead of the 22-step truncated return, and rounds at 2e-4
-  // (the start's larger scale needs the finer rounding); paper keeps the reference's start.
+  // push (not tiny): V rounded to rank <= 20, patience 5, pose nodes graded towards the goal, value
+  // iteration from the value of resting forever (V_k: "k steps, then rest", a lower bound, instead
+  // of the k-step truncated return; the start's larger scale needs the finer rounding 2e-4). quick
+  // has no final evaluation, whose backups through the all-action lookahead cost several times its
+  // training; paper evaluates the kept policy with 32-step backups into V^pi (from the reference's
+  // start of 0 that evaluation stalled far from it; docs/decisions/values.md).
   TrainingEntry quick = entry(21, 3, 22, 1, 1.5e-3, 1.5e-3, 100, 100, 4, 36, 800, 128, 1000);
   TrainingEntry paper = entry(21, 3, 30, 1, 1.5e-3, 1.5e-3, 100, 100, 5, 36, 800, 128, 1000);
   for (TrainingEntry* e : {&quick, &paper}) {
-    e->value_round = 4e-4;
+    e->rest_start = true;
+    e->value_round = 2e-4;
     e->value_rank = 20;
     e->stop_patience = 5;
     for (const char* a : {"x", "y", "theta"}) e->skill_overrides["state_grid"][a]["grading"] = 2.0;
   }
-  quick.rest_start = true;
-  quick.value_round = 2e-4;
+  paper = finally_evaluated(paper);
   r.training = profiles(entry(21, 3, 9, 1, 3e-3, 3e-3, 20, 20, 3, 36, 600, 32, 64), quick, paper);
   return r;
 }
