@@ -61,13 +61,11 @@ std::string twin_of(const std::vector<std::string>& skills, std::size_t i, const
   return "";
 }
 
-double wall() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
-
 // Reference returns at the evaluation pairs: rollouts of the TTPI model of the first seed over the
 // reference horizon (with gamma = 0.99 the tail after 1000 steps is below 5e-5 of the return range).
 batch::Row run_reference(const nlohmann::json& spec, const std::filesystem::path& dir, const std::filesystem::path& results_dir) {
   use_threads(spec);
-  const double wall0 = wall();
+  const double wall0 = wall_seconds();
   const std::string name = spec.at("skill").get<std::string>();
   const std::string of = spec.at("policy_of").get<std::string>();
   const nlohmann::json prev = nlohmann::json::parse(std::ifstream(results_dir / "jobs" / of / "result.json"));
@@ -92,7 +90,7 @@ batch::Row run_reference(const nlohmann::json& spec, const std::filesystem::path
                     {"horizon", std::to_string(rc.steps)},
                     {"eval_seed", std::to_string(eval.seed)},
                     {"model", prev.at("row").at("model").get<std::string>()},
-                    {"wall_seconds", cell(wall() - wall0)},
+                    {"wall_seconds", cell(wall_seconds() - wall0)},
                     {"build", LSP_BENCH_BUILD}};
   return row;
 }

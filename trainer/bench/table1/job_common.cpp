@@ -38,10 +38,9 @@ EvalConfig curve_config(const nlohmann::json& spec) {
 
 void use_threads(const nlohmann::json& spec) { omp_set_num_threads(spec.at("threads").get<int>()); }
 
-double clock_now(const nlohmann::json& spec) {
-  if (spec.at("clock").get<std::string>() == "cpu") return process_cpu_seconds();
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
+double wall_seconds() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+
+double clock_now(const nlohmann::json& spec) { return spec.at("clock").get<std::string>() == "cpu" ? process_cpu_seconds() : wall_seconds(); }
 
 std::string cell(double v) {
   if (!std::isfinite(v)) return "NA";

@@ -28,6 +28,8 @@ void use_threads(const nlohmann::json& spec);
 
 /// The budget clock of spec.clock ("wall" or "cpu"), s since an arbitrary origin.
 double clock_now(const nlohmann::json& spec);
+/// The steady wall clock, s since an arbitrary origin.
+double wall_seconds();
 
 /// One learning-curve point.
 struct CurvePoint {

@@ -15,8 +15,6 @@
 namespace lsp::trainer::table1 {
 namespace {
 
-double wall() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
-
 // The spec's budget and checkpoints on a method's profile.
 void apply(RlRunConfig& c, const nlohmann::json& spec, const TrainingProfile& prof) {
   c.seed = spec.at("seed").get<std::uint64_t>();
@@ -35,7 +33,7 @@ void apply(RlRunConfig& c, const nlohmann::json& spec, const TrainingProfile& pr
 
 batch::Row run_rl(const nlohmann::json& spec, const std::filesystem::path& dir, const std::filesystem::path& results_dir) {
   use_threads(spec);
-  const double wall0 = wall();
+  const double wall0 = wall_seconds();
   const std::string name = spec.at("skill").get<std::string>(), method = spec.at("method").get<std::string>();
   const std::string profile = spec.at("rl_profile").get<std::string>();
   const TrainingProfile prof = ttpi_profile(spec);
@@ -75,7 +73,7 @@ batch::Row run_rl(const nlohmann::json& spec, const std::filesystem::path& dir, 
   row["checkpoints"] = std::to_string(st.checkpoints.size());
   row["best_checkpoint_seconds"] = cell(st.best_checkpoint >= 0 ? st.checkpoints[st.best_checkpoint].clock_seconds : st.clock_seconds);
   row["model"] = std::filesystem::relative(model, results_dir).string();
-  row["wall_seconds"] = cell(wall() - wall0);
+  row["wall_seconds"] = cell(wall_seconds() - wall0);
   spdlog::info("{} {} seed {}: {:.1f} s of training ({} clock), {} transitions, best checkpoint at {} s, success {}, value prediction {}", name,
                method, spec.at("seed").get<int>(), st.clock_seconds, spec.at("clock").get<std::string>(), st.env_steps,
                row["best_checkpoint_seconds"], row["success_rate"], row["value_prediction"]);

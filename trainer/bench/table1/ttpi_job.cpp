@@ -20,8 +20,6 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-double wall() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
-
 // The stored model of the skill when it was trained with this profile and seed.
 bool stored_matches(const nlohmann::json& spec) {
   const std::string store = spec.value("store", "");
@@ -39,13 +37,13 @@ batch::Row finish(const nlohmann::json& spec, const std::filesystem::path& dir, 
   write_pair_values(dir, m.value_at(evaluation_pairs(m.skill->state_grid(), eval)));
   batch::Row row = base_row(spec, eval, r);
   row["profile"] = spec.at("ttpi_profile").get<std::string>();
-  row["wall_seconds"] = cell(wall() - wall0);
+  row["wall_seconds"] = cell(wall_seconds() - wall0);
   return row;
 }
 
 batch::Row run_ttpi(const nlohmann::json& spec, const std::filesystem::path& dir, const std::filesystem::path& results_dir) {
   use_threads(spec);
-  const double wall0 = wall();
+  const double wall0 = wall_seconds();
   const std::string name = spec.at("skill").get<std::string>();
   if (stored_matches(spec)) {
     const std::filesystem::path store = spec.at("store").get<std::string>();
