@@ -36,8 +36,11 @@ struct SkillModel {
   /// V at continuous states (N x state dims), interpolated, clamped to the box.
   Eigen::VectorXd value_at(const tt::PointBatch& x) const { return value.eval(skill->state_grid(), x); }
   /// The policy as trained: refined by one-step lookahead with this skill and V when the model says so
-  /// (metadata policy.refine). Refers to this object: keep it alive and in place while using it.
-  PolicyFunction policy_function() const { return policy.function({skill.get(), &policy_value}); }
+  /// (metadata policy.refine), among the steps `admissible` allows (Lookahead::admissible; empty: all).
+  /// Refers to this object: keep it alive and in place while using it.
+  PolicyFunction policy_function(decltype(Lookahead::admissible) admissible = {}) const {
+    return policy.function({skill.get(), &policy_value, std::move(admissible)});
+  }
 };
 
 /// Rebuilds a SkillModel from a loaded store model. Throws store::StoreError naming the skill and the

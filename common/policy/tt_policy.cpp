@@ -138,6 +138,12 @@ void TtPolicy::refine(const tt::PointBatch& x, const tt::IndexBatch& top, const 
       // Ties keep the earlier candidate (higher A, or lower index), so the refinement is deterministic.
       for (Eigen::Index c = 1; c < k; ++c)
         if (q(p * k + c) > q(p * k + j)) j = c;
+      if (look.admissible && !look.admissible(x.row(p0 + p), xn.row(p * k + j))) {
+        Eigen::Index best = -1;
+        for (Eigen::Index c = 0; c < k; ++c)
+          if ((best < 0 || q(p * k + c) > q(p * k + best)) && look.admissible(x.row(p0 + p), xn.row(p * k + c))) best = c;
+        if (best >= 0) j = best;
+      }
       u.row(p0 + p) = us.row(p * k + j);
     }
   }

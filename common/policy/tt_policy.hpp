@@ -36,6 +36,11 @@ struct TtPolicyConfig {
 struct Lookahead {
   const skills::Skill* skill = nullptr;
   const tt::TensorTrain* value = nullptr;
+  /// Optional: a constraint the skill's model does not know (in a simulator, the object staying on
+  /// its support), true when the step from `state` to the predicted `next` is allowed. The best
+  /// allowed candidate is chosen; when none is allowed, the best of all (the constraint then
+  /// constrains nothing rather than stopping the skill).
+  std::function<bool(const Eigen::Ref<const Eigen::RowVectorXd>& state, const Eigen::Ref<const Eigen::RowVectorXd>& next)> admissible;
 };
 
 class TtPolicy {

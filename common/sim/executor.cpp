@@ -118,7 +118,8 @@ bool Executor::grip(double opening, double wait_s) {
   return true;
 }
 
-bool Executor::move_straight(const HandPose& to_in, double speed, double turn_rate, const std::function<double()>& floor) {
+bool Executor::move_straight(const HandPose& to_in, double speed, double turn_rate, const std::function<double()>& floor,
+                             const std::function<bool()>& halt) {
   HandPose to = to_in;
   const double dt = world_.spec().physics.control_period_s;
   const HandPose from = target_;
@@ -141,6 +142,10 @@ bool Executor::move_straight(const HandPose& to_in, double speed, double turn_ra
       lowest = std::max(lowest, floor());
       to.position(2) = std::max(to.position(2), lowest);
       h.position(2) = std::min(std::max(h.position(2), lowest), target_.position(2) + speed * dt);
+    }
+    if (halt && halt()) {
+      const HandPose here = world_.hand();
+      return advance(here, Eigen::Matrix<double, 5, 1>::Zero());
     }
     if (!advance(h, k < n ? v : Eigen::Matrix<double, 5, 1>::Zero())) return false;
   }
@@ -217,13 +222,30 @@ bool Executor::transfer(const HandPose& target_in, double opening, bool grasp, c
   return true;
 }
 
-bool Executor::move_through(const std::vector<HandPose>& via, const HandPose& target) {
+bool Executor::move_through(const std::vector<HandPose>& via, const HandPose& target, double clearance) {
   const PhysicsSpec& ph = world_.spec().physics;
   target_ = world_.hand();
   ++transfers_;
-  for (const HandPose& h : via)
-    if (!move_straight(h, ph.max_speed, ph.max_rate)) return false;
-  return move_straight(target, ph.max_speed, ph.max_rate);
+  // How far any point of the object has moved since the path was made: its centre's shift plus the
+  // turn times the footprint's half-diagonal. Noise alone moves each observed coordinate by a
+  // difference of two draws (sigma sqrt 2); three of those on each term are not taken for motion.
+  const Observation seen = observe();
+  const double half_diagonal = 0.5 * world_.spec().object_size.head<2>().norm();
+  const double noise = 3.0 * std::sqrt(2.0) * pert_.observation_noise * (std::sqrt(2.0) + half_diagonal);
+  bool halted = false;
+  const std::function<bool()> moved = [&] {
+    const Observation o = observe();
+    const double d = (o.object.head<2>() - seen.object.head<2>()).norm() +
+                     half_diagonal * std::abs(std::remainder(o.object(5) - seen.object(5), 2.0 * kPi));
+    halted = d > clearance + noise;
+    return halted;
+  };
+  const std::function<bool()> halt = clearance > 0 ? moved : std::function<bool()>();
+  for (const HandPose& h : via) {
+    if (!move_straight(h, ph.max_speed, ph.max_rate, {}, halt)) return false;
+    if (halted) return true;
+  }
+  return move_straight(target, ph.max_speed, ph.max_rate, {}, halt);
 }
 
 SegmentResult Executor::run_segment(const skills::Skill& skill, const policy::PolicyFunction& policy, const SkillExecution& mapping,
@@ -266,7 +288,7 @@ SegmentResult Executor::run_segment(const skills::Skill& skill, const policy::Po
     policy(x, u);
     const Command cmd = mapping.command(world_, obs, goal, s, u.row(0).transpose(), dt, target_);
     const bool going = !cmd.transfer        ? advance(cmd.target, cmd.velocity)
-                       : !cmd.via.empty() ? move_through(cmd.via, cmd.target)
+                       : !cmd.via.empty() ? move_through(cmd.via, cmd.target, cmd.via_clearance)
                                           : transfer(cmd.target, cmd.opening, cmd.grasp);
     if (!going) {
       r.end = failure_;

@@ -85,8 +85,10 @@ class Executor {
   /// hand pose that puts it where it must go).
   bool transfer(const HandPose& target, double opening, bool grasp, const std::function<HandPose()>& retarget = {});
   /// Moves through `via` and on to `target` without lifting (the fingers as they are), turning at the
-  /// full rate limit. False on a fault/stop.
-  bool move_through(const std::vector<HandPose>& via, const HandPose& target);
+  /// full rate limit. With clearance > 0 (m) the path is valid for the object where it is now: once
+  /// the observed object has moved further than that (beyond what observation noise explains), the
+  /// hand stops where it is and the call returns. False on a fault/stop.
+  bool move_through(const std::vector<HandPose>& via, const HandPose& target, double clearance = 0.0);
   /// Sets the gripper and waits `wait_s` with the hand still.
   bool grip(double opening, double wait_s);
 
@@ -109,7 +111,9 @@ class Executor {
   // One control period with this command (clipped by the world); false when the run must end.
   bool advance(const HandPose& target, const Eigen::Matrix<double, 5, 1>& velocity);
   // With `floor`: polled every period, the lowest the hand may go (the path and its end rise to it).
-  bool move_straight(const HandPose& to, double speed, double turn_rate = -1.0, const std::function<double()>& floor = {});
+  // With `halt`: polled every period; true ends the move where the hand is (a success).
+  bool move_straight(const HandPose& to, double speed, double turn_rate = -1.0, const std::function<double()>& floor = {},
+                     const std::function<bool()>& halt = {});
 
   SimWorld& world_;
   Perturbation pert_;

@@ -69,6 +69,9 @@ HandPose top_grasp(const SimWorld& w, const skills::Pose6& obj, double closing_d
 }
 
 class PusherFaceExecution final : public SkillExecution {
+  // How far the closed pads' footprint keeps off the object on the way round it, m.
+  static constexpr double kAroundClearance = 0.01;
+
  public:
   Eigen::VectorXd state(const SimWorld& w, const Observation& o, const SegmentGoal& g) const override {
     const Eigen::Vector3d B = planar_of(o, g);
@@ -100,6 +103,7 @@ class PusherFaceExecution final : public SkillExecution {
       cmd.target.pitch = 0.0;
       cmd.transfer = true;
       cmd.via = around(w, o, B, c, f, py, cmd.target.yaw);
+      cmd.via_clearance = kAroundClearance;
       return cmd;
     }
     const Eigen::Vector2d v = u(0) * n + u(1) * t;
@@ -112,6 +116,10 @@ class PusherFaceExecution final : public SkillExecution {
     cmd.target.pitch = 0.0;
     cmd.velocity << v(0), v(1), 0.0, 0.0, 0.0;
     return cmd;
+  }
+
+  std::optional<Eigen::Vector2d> object_on_table(const SegmentGoal& g, const Eigen::Ref<const Eigen::RowVectorXd>& s) const override {
+    return skills::se2_from_frame(s.head<3>().transpose(), g.planar).head<2>();
   }
 
   std::optional<Stage> stage(SimWorld& w, const Eigen::VectorXd& s, bool) const override {
@@ -147,7 +155,7 @@ class PusherFaceExecution final : public SkillExecution {
     const SceneSpec& sp = w.spec();
     const Eigen::Vector3d pad = pad_half_size(sp);
     const double reach = std::hypot(pad(0), 2.0 * pad(1));
-    const double m = reach + 0.01;
+    const double m = reach + kAroundClearance;
     const double X = 0.5 * sp.object_size(0) + m, Y = 0.5 * sp.object_size(1) + m;
     const Eigen::Vector3d r = skills::se2_in_frame(Eigen::Vector3d(o.hand.position(0), o.hand.position(1), 0.0), B);
     const bool at_object = std::abs(o.hand.position(2) - o.object(2)) < 0.015 && std::abs(r(0)) < X + 0.03 && std::abs(r(1)) < Y + 0.03 &&

@@ -55,6 +55,10 @@ struct Command {
   /// With `transfer`: instead of lifting, move through these poses in the plane and then to `target`
   /// (a pusher going round the object to another face).
   std::vector<HandPose> via;
+  /// With `via`: how far (m) the path keeps clear of the object where it was observed. Once the object
+  /// has moved further (a disturbance, a slide still coasting), the path may cross it: the move stops
+  /// short and the skill chooses again from what it sees then.
+  double via_clearance = 0.0;
 };
 
 class SkillExecution {
@@ -72,6 +76,12 @@ class SkillExecution {
   virtual HandPose contact(const SimWorld&, const Observation& obs, const SegmentGoal&) const { return obs.hand; }
   /// Gripper opening while making contact and during the segment (0: closed or squeezing).
   virtual double gripper_opening(const SimWorld&) const { return 0.0; }
+  /// Where the object's centre is on the table (world x, y) in skill state `state` towards `goal`,
+  /// for a mapping whose skill slides the object free over the table, where it can tip over the edge
+  /// (push); empty otherwise (a pull presses the object down as it drags it, pick and place hold it).
+  virtual std::optional<Eigen::Vector2d> object_on_table(const SegmentGoal&, const Eigen::Ref<const Eigen::RowVectorXd>&) const {
+    return std::nullopt;
+  }
 
   /// A start of a trial of the skill alone (lsp-train eval --physics): the world set so that this
   /// mapping observes skill state `state` towards a goal it chooses in the scene (the object resting

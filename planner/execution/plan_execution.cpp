@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "common/base/text.hpp"
+#include "common/sim/support_guard.hpp"
 #include "common/sim/world.hpp"
 #include "planner/execution/scene_from_geometry.hpp"
 
@@ -116,7 +117,8 @@ class StepRunner final : public StepRobot {
       st.success = false;
       return;
     }
-    const sim::SegmentResult r = ex_.run_segment(*model.skill, model.policy_function(), mapping, goal, horizon_);
+    const sim::SegmentResult r =
+        ex_.run_segment(*model.skill, model.policy_function(sim::support_guard(ex_.world(), mapping, goal)), mapping, goal, horizon_);
     st.success = st.success && r.success;
     st.residual = std::max(st.residual, r.residual);
   }

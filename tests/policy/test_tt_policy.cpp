@@ -5,6 +5,7 @@
 #include <random>
 
 #include "common/policy/tt_policy.hpp"
+#include "integrator_skill.hpp"
 #include "common/tt/optimize.hpp"
 
 using namespace lsp;
@@ -91,4 +92,58 @@ TEST_CASE("TtPolicy refuses bad models and inputs", "[policy]") {
   const policy::TtPolicy pi = policy::TtPolicy::from_advantage(a, sg, ag);
   tt::PointBatch u;
   REQUIRE_THROWS_WITH(pi.act(tt::PointBatch(3, 2), u), Catch::Contains("2 columns, expected 1"));
+}
+
+TEST_CASE("the lookahead chooses the best step a constraint allows, and the best of all when it allows none", "[policy]") {
+  const test::IntegratorSkill skill(5, 0.9);
+  const tt::Grid& sg = skill.state_grid();
+  const tt::Grid& ag = skill.action_grid();
+  const tt::TensorTrain a = random_tt({5, 5, 3, 3}, 3, 21);
+  const tt::TensorTrain v = random_tt({5, 5}, 2, 22);
+  policy::TtPolicyConfig cfg;
+  cfg.top_k = 9;  // every action: the lookahead alone decides
+  const policy::TtPolicy pi = policy::TtPolicy::from_advantage(a, sg, ag, cfg);
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> ux(-0.9, 0.9);
+  tt::PointBatch x(40, 2);
+  for (int p = 0; p < 40; ++p) x.row(p) << ux(rng), ux(rng);
+
+  // Brute force over the 9 actions: Q = r + gamma V(f(x, u)), best allowed first, ties to the lower index.
+  const tt::PointBatch every = ag.values([] {
+    tt::IndexBatch i(9, 2);
+    for (int k = 0; k < 9; ++k) i.row(k) << k / 3, k % 3;
+    return i;
+  }());
+  const auto expect = [&](const auto& allowed) {
+    tt::PointBatch best(x.rows(), 2);
+    for (Eigen::Index p = 0; p < x.rows(); ++p) {
+      const tt::PointBatch xs = x.row(p).replicate(9, 1);
+      tt::PointBatch xn;
+      Eigen::VectorXd r(9);
+      skill.reward(xs, every, r);
+      skill.step(xs, every, xn);
+      const Eigen::VectorXd q = r + skill.gamma() * v.eval(sg, xn);
+      Eigen::Index j = -1;
+      for (Eigen::Index c = 0; c < 9; ++c)
+        if (allowed(xs.row(c), xn.row(c)) && (j < 0 || q(c) > q(j))) j = c;
+      if (j < 0) q.maxCoeff(&j);
+      best.row(p) = every.row(j);
+    }
+    return best;
+  };
+  using Row = Eigen::Ref<const Eigen::RowVectorXd>;
+  // Moving right is not allowed.
+  const auto no_right = [](const Row& s, const Row& n) { return n(0) <= s(0); };
+  const auto nothing = [](const Row&, const Row&) { return false; };
+  const auto all = [](const Row&, const Row&) { return true; };
+  tt::PointBatch u_free, u_left, u_none;
+  pi.act(x, policy::Lookahead{&skill, &v, {}}, u_free);
+  pi.act(x, policy::Lookahead{&skill, &v, no_right}, u_left);
+  pi.act(x, policy::Lookahead{&skill, &v, nothing}, u_none);
+  CHECK(u_free == expect(all));
+  CHECK(u_left == expect(no_right));
+  CHECK(u_none == u_free);
+  CHECK((u_left.col(0).array() <= 0.0).all());
+  // The constraint binds somewhere: otherwise the check above proves nothing.
+  CHECK((u_free.col(0).array() > 0.0).any());
 }

@@ -9,6 +9,7 @@
 #include "common/base/angles.hpp"
 #include "common/sim/executor.hpp"
 #include "common/sim/skill_execution.hpp"
+#include "common/sim/support_guard.hpp"
 #include "common/sim/world.hpp"
 #include "common/skills/registry.hpp"
 #include "common/skills/push.hpp"
@@ -386,5 +387,88 @@ TEST_CASE("a pusher switching to another face goes round the box in the plane wi
     CHECK((w.object_pose().head<2>() - o.head<2>()).norm() <= 1e-3);
     CHECK(std::abs(skills::wrap_angle(w.object_pose()(5) - o(5))) <= 1e-2);
     for (const std::string& p : w.touching_pairs()) CHECK(p.find("pad") == std::string::npos);
+  }
+}
+
+TEST_CASE("a pusher's way round the box stops short when the box is pushed meanwhile", "[sim]") {
+  // The way round is made for the box where it was seen; a disturbance that slides the box on may
+  // put it across the way (the pusher then drove the box over the table's edge).
+  sim::SceneSpec s = box_scene();
+  skills::Pose6 o;
+  o << 0.5, 0.0, 0.5 * s.object_size(2), 0.0, 0.0, 0.0;
+  const sim::SkillExecution& push = sim::skill_execution("push");
+  sim::SegmentGoal g;
+  g.planar << 0.6, 0.0, 0.0;
+  const auto switch_to_face_1 = [&](const sim::Perturbation& p, bool halting) {
+    sim::SimWorld w(s);
+    w.set_object_pose(o);
+    sim::HandPose h;
+    h.position << o(0) - 0.5 * s.object_size(0) - s.pusher_radius, 0.0, o(2);
+    h.yaw = -0.5 * kPi;
+    w.set_hand(h, 0.0);
+    sim::Executor ex(w, p);
+    ex.grip(0.0, 0.2);
+    const sim::Observation obs = ex.truth();
+    const sim::Command cmd = push.command(w, obs, g, push.state(w, obs, g), Eigen::Vector3d(0.05, 0.0, 1), s.physics.control_period_s, obs.hand);
+    REQUIRE(cmd.via_clearance > 0.0);
+    REQUIRE(ex.move_through(cmd.via, cmd.target, halting ? cmd.via_clearance : 0.0));
+    return std::make_pair((w.hand().position - cmd.target.position).norm(), (w.object_pose().head<2>() - o.head<2>()).norm());
+  };
+  // Undisturbed, the way is followed to its end either way.
+  CHECK(switch_to_face_1(sim::Perturbation{}, true).first <= 0.002);
+  // Pushed towards -y (where the way round goes) for 0.3 s as the switch starts.
+  sim::Perturbation p;
+  p.push_force_n << 0.0, -0.7 * 9.81 * s.physics.object_mass_kg, 0.0;
+  p.push_start_s = 0.25;
+  p.push_duration_s = 0.3;
+  const auto [short_of_end, box_moved] = switch_to_face_1(p, true);
+  CHECK(box_moved > 0.01);
+  CHECK(short_of_end > 0.02);
+  // Without the check the hand goes on to the end of the stale way.
+  CHECK(switch_to_face_1(p, false).first <= 0.002);
+}
+
+TEST_CASE("the support guard keeps a pushed box's centre far enough inside the table edge that it does not tip", "[sim]") {
+  sim::SceneSpec s = box_scene();
+  sim::SimWorld w(s);
+  skills::Pose6 o;
+  // The box resting on the table: its centre's height sets the margin mu h.
+  const double mu_h = s.physics.friction_table_object * 0.5 * s.object_size(2);
+  o << s.table_x_hi - 0.1, 0.0, 0.5 * s.object_size(2), 0.0, 0.0, 0.0;
+  w.set_object_pose(o);
+  const sim::SkillExecution& push = sim::skill_execution("push");
+  using Row = Eigen::RowVectorXd;
+  const auto state_at = [](double x, double y) {
+    Row r = Row::Zero(6);
+    r(0) = x, r(1) = y;
+    return r;
+  };
+  SECTION("a goal on the table: no step towards the edge, any step away from it") {
+    sim::SegmentGoal g;
+    g.planar << s.table_x_hi - 0.1, 0.0, 0.0;
+    const auto ok = sim::support_guard(w, push, g);
+    REQUIRE(ok);
+    // 0.01 m from the edge, beyond the margin: no step outwards, any step inwards or along the edge.
+    REQUIRE(0.01 < mu_h);
+    const Row now = state_at(0.09, 0.0);
+    CHECK_FALSE(ok(now, state_at(0.091, 0.0)));
+    CHECK(ok(now, state_at(0.089, 0.0)));
+    CHECK(ok(now, state_at(0.09, 0.01)));
+    // Inside the margin, a step that stays inside it after twice its length is allowed.
+    const Row inside = state_at(0.1 - mu_h - 0.01, 0.0);
+    CHECK(ok(inside, state_at(0.1 - mu_h - 0.006, 0.0)));
+    CHECK_FALSE(ok(inside, state_at(0.1 - mu_h - 0.004, 0.0)));
+  }
+  SECTION("a goal nearer the edge than the margin: steps up to the goal's overhang are allowed") {
+    sim::SegmentGoal g;
+    g.planar << s.table_x_hi - 0.005, 0.0, 0.0;
+    const auto ok = sim::support_guard(w, push, g);
+    const Row now = state_at(-0.015, 0.0);
+    CHECK(ok(now, state_at(-0.01, 0.0)));
+    CHECK_FALSE(ok(now, state_at(0.0, 0.0)));  // carried on by as much again: beyond the goal
+  }
+  SECTION("a mapping that does not place the object has no guard") {
+    sim::SegmentGoal g;
+    CHECK_FALSE(sim::support_guard(w, sim::skill_execution("pick"), g));
   }
 }

@@ -282,7 +282,7 @@ ReevaluateOutcome reevaluate_skill(const std::filesystem::path& dir, const std::
   const tt::Grid& sg = m.skill->state_grid();
   std::mt19937_64 rng(derive_seed(s.seed, 0, 98));
   const int points = training.value("residual_points", defaults.residual_points);
-  const policy::Lookahead look{m.skill.get(), &m.policy_value};
+  const policy::Lookahead look{m.skill.get(), &m.policy_value, {}};
   const bool refine = model.metadata.value("policy", nlohmann::json::object()).value("refine", true);
   PolicyEvaluation evaluation(*m.skill, random_nodes(sg, points, rng));
   EvaluationStats es;

@@ -76,7 +76,7 @@ TtpiResult train_ttpi(const skills::Skill& skill, const TtpiConfig& c, const Ite
   const tt::PointBatch validation = sample_states(sg, c.validation_starts, c.validation_fraction, rng);
   // The policy is refined with the V its advantage was built from (res.value when this is called).
   TtpiResult res;
-  auto lookahead = [&](const tt::TensorTrain& v) { return policy::Lookahead{&skill, &v}; };
+  auto lookahead = [&](const tt::TensorTrain& v) { return policy::Lookahead{&skill, &v, {}}; };
   auto validate_policy = [&]() {
     if (c.validation_starts == 0) return std::numeric_limits<double>::quiet_NaN();
     return policy::rollout(skill, res.policy.function(lookahead(res.value)), validation, c.validation_rollout).success_rate();

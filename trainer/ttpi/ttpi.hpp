@@ -143,7 +143,7 @@ struct TtpiResult {
   IterationStats final_evaluation;
 
   /// The lookahead of the final policy: the skill trained and `value` (keep both alive).
-  policy::Lookahead lookahead(const skills::Skill& skill) const { return {&skill, &policy_value}; }
+  policy::Lookahead lookahead(const skills::Skill& skill) const { return {&skill, &policy_value, {}}; }
   /// The final policy as a function, refined as during training.
   policy::PolicyFunction policy_function(const skills::Skill& skill) const { return policy.function(lookahead(skill)); }
 };
