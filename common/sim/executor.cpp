@@ -21,6 +21,10 @@ std::string range_error(const char* field, double v, const char* range) {
 // keeps its residual level.
 constexpr double kSettledMotion = 0.005;
 
+// How long a carried body may be out of the pads before the carry counts as dropped, s: soft
+// contacts flicker for a period or two as a grasp settles.
+constexpr double kDropWindow = 0.2;
+
 // Distance between two skill states over the record's observed coordinates (angles wrapped).
 double moved(const skills::SkillRecord& record, const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
   double d2 = 0.0;
@@ -261,12 +265,27 @@ SegmentResult Executor::run_segment(const skills::Skill& skill, const policy::Po
   Eigen::VectorXd s;
   const skills::SkillRecord& record = skills::skill_record(skill.name());
   target_ = world_.hand();
+  // Carrying, the hand's goal is the held body's goal composed with the grasp as observed: with the
+  // body out of the pads it moves with the hand and is never reached (the hand circled for the whole
+  // horizon). The segment ends once the body has been out of the pads for kDropWindow.
+  const bool carrying = goal.held != SegmentGoal::Body::hand;
+  const int drop_window = std::max(1, static_cast<int>(std::lround(kDropWindow / dt)));
+  int out_of_pads = 0;
   while (true) {
     // The world may be unsound before the first step (a diverged earlier move, a bad pose set).
     if (failure_.empty() && !world_.fault().empty()) failure_ = "fault: " + world_.fault();
     if (!failure_.empty()) {
       r.end = failure_;
       break;
+    }
+    if (carrying) {
+      const bool in_pads = world_.finger_opening() > kHeldOpening &&
+                           (goal.held == SegmentGoal::Body::object ? world_.pads_touch_object() : world_.pads_touch_hook());
+      out_of_pads = in_pads ? 0 : out_of_pads + 1;
+      if (out_of_pads >= drop_window) {
+        r.end = "dropped";
+        break;
+      }
     }
     const Observation obs = observe();
     s = mapping.state(world_, obs, goal);

@@ -58,7 +58,7 @@ struct SegmentResult {
   /// Residual of the final skill state (the skill record's residual).
   double residual = 0.0;
   double duration_s = 0.0;
-  /// "settled", "horizon", "fault: ...", "stopped".
+  /// "settled", "horizon", "dropped" (carrying, the body left the pads), "fault: ...", "stopped".
   std::string end;
 };
 

@@ -58,11 +58,14 @@ double closing_yaw(double phi, double ref) {
 }
 
 // Grasp from the top for dragging (pull) and pivoting: the pads reach from the top face down to their
-// full length, closing along `closing_dir` (world angle).
+// full length, closing along `closing_dir` (world angle). The top face is where it is with the object
+// resting on the table, not where it is observed: the pads hold the object, so a grasp height that
+// followed an observed height a few mm too high lifted it, which raised the observation and the grasp
+// again (under observation noise a pull carried its object 0.4 m up).
 HandPose top_grasp(const SimWorld& w, const skills::Pose6& obj, double closing_dir, const HandPose& near) {
   const Eigen::Vector3d ext = half_extents(w, obj);
   HandPose h;
-  h.position << obj(0), obj(1), obj(2) + ext(2) - pad_half_size(w.spec())(2);
+  h.position << obj(0), obj(1), w.spec().table_z + 2.0 * ext(2) - pad_half_size(w.spec())(2);
   h.yaw = closing_yaw(closing_dir, near.yaw);
   h.pitch = 0.0;
   return h;
