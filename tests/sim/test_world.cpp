@@ -472,3 +472,47 @@ TEST_CASE("the support guard keeps a pushed box's centre far enough inside the t
     CHECK_FALSE(sim::support_guard(w, sim::skill_execution("pick"), g));
   }
 }
+
+TEST_CASE("a carry ends as dropped once the body has left the pads, and goes on while it is held", "[sim]") {
+  // Carrying, the hand's goal is the body's goal composed with the grasp as observed: with nothing
+  // in the pads that goal moves with the hand and the segment would circle until its horizon.
+  const sim::SceneSpec s = tool_scene("carry");
+  const sim::SkillExecution& place = sim::skill_execution("place");
+  const auto skill = skills::skill_record("place").make(nlohmann::json::object());
+  const int actions = skill->action_grid().dims();
+  const policy::PolicyFunction still = [actions](const tt::PointBatch& x, tt::PointBatch& u) { u = tt::PointBatch::Zero(x.rows(), actions); };
+  Eigen::VectorXd start = Eigen::VectorXd::Zero(skill->state_grid().dims());
+  start(2) = 0.05;  // 5 cm above the goal: a still policy does not reach it
+  const auto carry = [&](bool let_go) {
+    sim::SimWorld w(s);
+    const auto st = place.stage(w, start, true);
+    REQUIRE(st);
+    sim::Executor ex(w, sim::Perturbation{});
+    REQUIRE(ex.grip(st->fingers, 0.3));
+    REQUIRE(w.pads_touch_object());
+    if (let_go) REQUIRE(ex.grip(s.physics.finger_open_m, 0.5));
+    return ex.run_segment(*skill, still, place, st->goal, 2.0);
+  };
+  const sim::SegmentResult held = carry(false);
+  CHECK(held.end == "horizon");
+  const sim::SegmentResult dropped = carry(true);
+  CHECK(dropped.end == "dropped");
+  CHECK(dropped.duration_s < 0.5);
+}
+
+TEST_CASE("a pull grasps the top face where the object resting on the table has it, whatever height is observed", "[sim]") {
+  const sim::SceneSpec s = box_scene();
+  sim::SimWorld w(s);
+  skills::Pose6 o;
+  o << 0.5, 0.0, 0.5 * s.object_size(2), 0.0, 0.0, 0.3;
+  w.set_object_pose(o);
+  const sim::SkillExecution& pull = sim::skill_execution("pull");
+  sim::SegmentGoal g;
+  g.planar << 0.4, 0.0, 0.0;
+  sim::Observation seen;
+  seen.object = o;
+  seen.hand = w.hand();
+  const double at_rest = pull.contact(w, seen, g).position(2);
+  seen.object(2) += 0.005;  // observed 5 mm high (noise, or the pads lifted it a little)
+  CHECK(pull.contact(w, seen, g).position(2) == Approx(at_rest).margin(1e-12));
+}
