@@ -37,6 +37,14 @@ sim::SceneSpec tool_scene(const std::string& name) {
   return s;
 }
 
+// Puts the box resting flat at (0.5, 0) with heading `yaw`; returns its pose.
+skills::Pose6 rest_box(sim::SimWorld& w, double yaw) {
+  skills::Pose6 o;
+  o << 0.5, 0.0, 0.5 * w.spec().object_size(2), 0.0, 0.0, yaw;
+  w.set_object_pose(o);
+  return o;
+}
+
 // Steps the world for `seconds` at the control period, calling `control(t)` before each period.
 template <class F>
 void run(sim::SimWorld& w, double seconds, F control) {
@@ -355,9 +363,7 @@ TEST_CASE("a pusher switching to another face goes round the box in the plane wi
   // the box at its mid-height, the closed pads clear it: it does not move.
   sim::SceneSpec s = box_scene();
   sim::SimWorld w(s);
-  skills::Pose6 o;
-  o << 0.5, 0.0, 0.5 * s.object_size(2), 0.0, 0.0, 0.4;
-  w.set_object_pose(o);
+  const skills::Pose6 o = rest_box(w, 0.4);
   const sim::SkillExecution& push = sim::skill_execution("push");
   sim::SegmentGoal g;
   g.planar << 0.6, 0.0, 0.0;
@@ -394,14 +400,13 @@ TEST_CASE("a pusher's way round the box stops short when the box is pushed meanw
   // The way round is made for the box where it was seen; a disturbance that slides the box on may
   // put it across the way (the pusher then drove the box over the table's edge).
   sim::SceneSpec s = box_scene();
-  skills::Pose6 o;
-  o << 0.5, 0.0, 0.5 * s.object_size(2), 0.0, 0.0, 0.0;
   const sim::SkillExecution& push = sim::skill_execution("push");
   sim::SegmentGoal g;
   g.planar << 0.6, 0.0, 0.0;
+  skills::Pose6 o;
   const auto switch_to_face_1 = [&](const sim::Perturbation& p, bool halting) {
     sim::SimWorld w(s);
-    w.set_object_pose(o);
+    o = rest_box(w, 0.0);
     sim::HandPose h;
     h.position << o(0) - 0.5 * s.object_size(0) - s.pusher_radius, 0.0, o(2);
     h.yaw = -0.5 * kPi;
@@ -503,9 +508,7 @@ TEST_CASE("a carry ends as dropped once the body has left the pads, and goes on 
 TEST_CASE("a pull grasps the top face where the object resting on the table has it, whatever height is observed", "[sim]") {
   const sim::SceneSpec s = box_scene();
   sim::SimWorld w(s);
-  skills::Pose6 o;
-  o << 0.5, 0.0, 0.5 * s.object_size(2), 0.0, 0.0, 0.3;
-  w.set_object_pose(o);
+  const skills::Pose6 o = rest_box(w, 0.3);
   const sim::SkillExecution& pull = sim::skill_execution("pull");
   sim::SegmentGoal g;
   g.planar << 0.4, 0.0, 0.0;
