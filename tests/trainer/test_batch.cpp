@@ -43,8 +43,11 @@ std::vector<std::string> ids(const fs::path& results) {
   std::vector<std::string> out;
   if (!fs::exists(results)) return out;
   const std::string text = slurp(results);
+  // Polled while the runner writes it: only complete lines count, and a file whose header line is
+  // not complete yet (just created) has no rows.
   const auto cut = text.rfind('\n');
-  const auto t = lsp::report::parse_csv(text.substr(0, cut == std::string::npos ? 0 : cut + 1), results.string());
+  if (cut == std::string::npos) return out;
+  const auto t = lsp::report::parse_csv(text.substr(0, cut + 1), results.string());
   for (const auto& r : t.rows) out.push_back(r[0]);
   return out;
 }
