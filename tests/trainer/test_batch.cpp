@@ -109,6 +109,21 @@ TEST_CASE("ResultsFile appends rows that a reopen reads back, and drops a torn l
   r.append({{"id", "j3"}, {"a", "3"}});
   CHECK(ResultsFile(f, {"id", "a", "b"}).rows().size() == 3);
   CHECK_THROWS_WITH(ResultsFile(f, {"id", "other"}), Catch::Contains("use another results folder"));
+  // A file without a complete header line (a writer killed as it created it) holds nothing: it is
+  // started again, not refused.
+  const fs::path torn = dir / "torn.csv";
+  std::ofstream(torn) << "id,a";
+  {
+    ResultsFile t(torn, {"id", "a", "b"});
+    CHECK(t.rows().empty());
+    t.append({{"id", "j1"}, {"a", "1"}});
+  }
+  CHECK(ResultsFile(torn, {"id", "a", "b"}).rows().size() == 1);
+  CHECK(slurp(torn).rfind("id,a,b\n", 0) == 0);
+  const fs::path other = dir / "other.csv";
+  std::ofstream(other) << "not a header";
+  CHECK_THROWS_WITH(ResultsFile(other, {"id", "a", "b"}), Catch::Contains("not a results file"));
+  CHECK(slurp(other) == "not a header");
 }
 
 TEST_CASE("lsp-bench skills: a batch killed with SIGKILL continues without redoing finished jobs", "[batch][slow]") {

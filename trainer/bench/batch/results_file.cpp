@@ -31,28 +31,26 @@ std::string join_header(const std::vector<std::string>& cols) {
 ResultsFile::ResultsFile(const std::filesystem::path& file, std::vector<std::string> columns) : file_(file), columns_(std::move(columns)) {
   if (columns_.empty() || columns_.front() != "id") throw std::invalid_argument("ResultsFile: the first column must be 'id'");
   std::error_code ec;
-  if (!std::filesystem::exists(file_, ec)) {
-    const std::string header = report::csv_line(columns_);
-    const int fd = ::open(file_.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0644);
-    if (fd < 0) io_error(file_, "cannot create");
-    if (::write(fd, header.data(), header.size()) != static_cast<ssize_t>(header.size()) || ::fsync(fd) != 0) {
-      ::close(fd);
-      io_error(file_, "cannot write the header");
-    }
-    ::close(fd);
-    return;
-  }
   std::string text;
-  {
+  if (std::filesystem::exists(file_, ec)) {
     std::ifstream in(file_, std::ios::binary);
     if (!in) io_error(file_, "cannot read");
     std::stringstream ss;
     ss << in.rdbuf();
     text = ss.str();
   }
-  // A row is complete only with its newline; a torn tail is cut off so that the next append starts clean.
+  // A row is complete only with its newline; a torn tail is cut off so that the next append starts
+  // clean. A file that is only the start of this batch's header holds nothing (this code never
+  // leaves one, see create_with_header; an older writer could be killed between creating and
+  // writing it); anything else without a complete line is not ours to overwrite.
   const std::size_t end = text.rfind('\n');
-  const std::size_t keep = end == std::string::npos ? 0 : end + 1;
+  if (end == std::string::npos) {
+    if (report::csv_line(columns_).rfind(text, 0) != 0)
+      throw std::runtime_error("results file '" + file_.string() + "': not a results file (no complete header line); use another results folder");
+    create_with_header();
+    return;
+  }
+  const std::size_t keep = end + 1;
   if (keep != text.size()) {
     spdlog::warn("results file '{}': dropping an incomplete last line ({} bytes; the writer was interrupted)", file_.string(), text.size() - keep);
     std::filesystem::resize_file(file_, keep, ec);
@@ -69,6 +67,25 @@ ResultsFile::ResultsFile(const std::filesystem::path& file, std::vector<std::str
     if (index_.count(r["id"])) continue;  // a job recorded twice keeps its first row
     index_[r["id"]] = rows_.size();
     rows_.push_back(std::move(r));
+  }
+}
+
+void ResultsFile::create_with_header() const {
+  // The header is written to a file of its own and moved into place whole: whenever the runner is
+  // killed, the results file is either absent or starts with its complete header.
+  const std::string header = report::csv_line(columns_);
+  const std::filesystem::path tmp = file_.string() + ".new." + std::to_string(::getpid());
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (fd < 0) io_error(tmp, "cannot create");
+  if (::write(fd, header.data(), header.size()) != static_cast<ssize_t>(header.size()) || ::fsync(fd) != 0) {
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    io_error(tmp, "cannot write the header");
+  }
+  ::close(fd);
+  if (::rename(tmp.c_str(), file_.c_str()) != 0) {
+    ::unlink(tmp.c_str());
+    io_error(file_, "cannot move the header file into place");
   }
 }
 

@@ -31,6 +31,8 @@ class ResultsFile {
   void append(const Row& row);
 
  private:
+  // Writes a file holding just the header, in place of whatever file_ holds.
+  void create_with_header() const;
   std::filesystem::path file_;
   std::vector<std::string> columns_;
   std::vector<Row> rows_;
