@@ -25,6 +25,9 @@ constexpr double kSettledMotion = 0.005;
 // contacts flicker for a period or two as a grasp settles.
 constexpr double kDropWindow = 0.2;
 
+// Most backoffs (of the physics section's backoff each) before a transfer lifts off a face.
+constexpr int kMaxBackoffs = 5;
+
 // Distance between two skill states over the record's observed coordinates (angles wrapped).
 double moved(const skills::SkillRecord& record, const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
   double d2 = 0.0;
@@ -191,12 +194,16 @@ bool Executor::transfer(const HandPose& target_in, double opening, bool grasp, c
   double safe = safe_height();
   HandPose up = now;
   if (closed && world_.pads_touch_object()) {
-    // Back off the face first: lifting a pad pressed on it would drag the face up by friction.
+    // Back off the face first: lifting a pad pressed on it would drag the face up by friction. Until
+    // the pads leave it (bounded): a pusher that pressed a box clamped against the wall sank into the
+    // soft contact by more than one backoff, and the box rolled 0.9 rad up the wall as the hand rose.
     const skills::Pose6 o = world_.object_pose();
     Eigen::Vector2d away = now.position.head<2>() - o.head<2>();
     if (away.norm() > 1e-9) {
-      up.position.head<2>() += ph.backoff_m * away.normalized();
-      if (!move_straight(up, ph.transfer_speed)) return false;
+      for (int k = 0; k < kMaxBackoffs && world_.pads_touch_object(); ++k) {
+        up.position.head<2>() += ph.backoff_m * away.normalized();
+        if (!move_straight(up, ph.transfer_speed)) return false;
+      }
     }
   }
   up.position(2) = safe;

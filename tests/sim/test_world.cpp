@@ -519,3 +519,35 @@ TEST_CASE("a pull grasps the top face where the object resting on the table has 
   seen.object(2) += 0.005;  // observed 5 mm high (noise, or the pads lifted it a little)
   CHECK(pull.contact(w, seen, g).position(2) == Approx(at_rest).margin(1e-12));
 }
+
+TEST_CASE("a closed pusher pressed deep into a box against the wall backs off until it leaves the face before it lifts", "[sim]") {
+  // A push to the wall ends with the pusher pressing the clamped box, here 3 cm off the face's centre
+  // (so that backing off away from the box's centre is partly sideways); the soft contact lets the
+  // pads sink in by more than one backoff. Lifted from there, the pads dragged the box up the wall.
+  sim::SceneSpec s = box_scene();
+  s.has_wall = true;
+  s.wall_y = 0.35;
+  sim::SimWorld w(s);
+  skills::Pose6 o;
+  o << 0.5, s.wall_y - 0.5 * s.object_size(1), 0.5 * s.object_size(2), 0.0, 0.0, 0.0;
+  w.set_object_pose(o);
+  sim::HandPose hand;
+  hand.position << 0.53, o(1) - 0.5 * s.object_size(1) - s.pusher_radius, o(2);
+  hand.yaw = 0.0;
+  w.set_hand(hand, 0.0);
+  sim::Executor ex(w, sim::Perturbation{});
+  REQUIRE(ex.grip(0.0, 0.2));
+  // Press: the hand's target 4 cm into the face for 1 s.
+  sim::HandPose into = hand;
+  into.position(1) += 0.04;
+  run(w, 1.0, [&](double) { w.command_hand(into, Eigen::Matrix<double, 5, 1>::Zero()); });
+  const double sunk = w.hand().position(1) - hand.position(1);
+  REQUIRE(w.pads_touch_object());
+  REQUIRE(sunk > s.physics.backoff_m);  // deeper than one backoff: what the case is about
+  sim::HandPose up = w.hand();
+  up.position(1) -= 0.1;
+  REQUIRE(ex.transfer(up, -1.0, false));
+  double highest = 0.0;
+  for (const sim::Sample& q : ex.samples()) highest = std::max(highest, q.object(2));
+  CHECK(highest <= o(2) + 1e-3);
+}
