@@ -37,6 +37,34 @@ sim::SceneSpec tool_scene(const std::string& name) {
   return s;
 }
 
+// The box scene with the wall at y = 0.35.
+sim::SceneSpec wall_scene() {
+  sim::SceneSpec s = box_scene();
+  s.has_wall = true;
+  s.wall_y = 0.35;
+  return s;
+}
+
+// Puts the box resting against the wall at x = 0.5 and the closed pusher on its outer face at x,
+// `into` m into it; returns the box's pose and sets `hand` to the pusher's pose.
+skills::Pose6 pusher_on_box_at_wall(sim::SimWorld& w, double x, double into, sim::HandPose& hand) {
+  const sim::SceneSpec& s = w.spec();
+  skills::Pose6 o;
+  o << 0.5, s.wall_y - 0.5 * s.object_size(1), 0.5 * s.object_size(2), 0.0, 0.0, 0.0;
+  w.set_object_pose(o);
+  hand.position << x, o(1) - 0.5 * s.object_size(1) - s.pusher_radius + into, o(2);
+  hand.yaw = 0.0;
+  w.set_hand(hand, 0.0);
+  return o;
+}
+
+// The highest the object's centre was in the executor's trajectory samples, m.
+double highest_object(const sim::Executor& ex) {
+  double highest = -1e300;
+  for (const sim::Sample& q : ex.samples()) highest = std::max(highest, q.object(2));
+  return highest;
+}
+
 // Puts the box resting flat at (0.5, 0) with heading `yaw`; returns its pose.
 skills::Pose6 rest_box(sim::SimWorld& w, double yaw) {
   skills::Pose6 o;
@@ -236,17 +264,10 @@ TEST_CASE("a closed pusher at a face leaves the box on the table when it moves a
   // The box against the wall, the closed pads pressed on its outer face (the end of a push to the
   // wall), then a transfer that opens the fingers (what a pivot's grasp asks for): opening them on the
   // face would drive a pad into it and lift the box by friction against the wall.
-  sim::SceneSpec s = box_scene();
-  s.has_wall = true;
-  s.wall_y = 0.35;
+  const sim::SceneSpec s = wall_scene();
   sim::SimWorld w(s);
-  skills::Pose6 o;
-  o << 0.5, s.wall_y - 0.5 * s.object_size(1), 0.5 * s.object_size(2), 0.0, 0.0, 0.0;
-  w.set_object_pose(o);
   sim::HandPose hand;
-  hand.position << 0.5, o(1) - 0.5 * s.object_size(1) - s.pusher_radius + 0.001, o(2);  // 1 mm into the face
-  hand.yaw = 0.0;
-  w.set_hand(hand, 0.0);
+  const skills::Pose6 o = pusher_on_box_at_wall(w, 0.5, 0.001, hand);  // 1 mm into the face
   sim::Executor ex(w, sim::Perturbation{});
   REQUIRE(ex.grip(0.0, 0.3));
   REQUIRE(w.pads_touch_object());
@@ -256,15 +277,11 @@ TEST_CASE("a closed pusher at a face leaves the box on the table when it moves a
   // Resting all along (the trajectory samples, every 0.05 s): its centre at half its height, up to the
   // contact softness (solimp width 1 mm).
   REQUIRE_FALSE(ex.samples().empty());
-  double highest = 0.0;
-  for (const sim::Sample& q : ex.samples()) highest = std::max(highest, q.object(2));
-  CHECK(highest <= o(2) + 1e-3);
+  CHECK(highest_object(ex) <= o(2) + 1e-3);
 }
 
 TEST_CASE("pull grips across the axis parallel to the wall when its goal is at the wall, and grasps again when it lost the box", "[sim]") {
-  sim::SceneSpec s = box_scene();
-  s.has_wall = true;
-  s.wall_y = 0.35;
+  const sim::SceneSpec s = wall_scene();
   sim::SimWorld w(s);
   skills::Pose6 o;
   o << 0.5, 0.1, 0.5 * s.object_size(2), 0.0, 0.0, 0.3;  // a square box, turned
@@ -524,17 +541,10 @@ TEST_CASE("a closed pusher pressed deep into a box against the wall backs off un
   // A push to the wall ends with the pusher pressing the clamped box, here 3 cm off the face's centre
   // (so that backing off away from the box's centre is partly sideways); the soft contact lets the
   // pads sink in by more than one backoff. Lifted from there, the pads dragged the box up the wall.
-  sim::SceneSpec s = box_scene();
-  s.has_wall = true;
-  s.wall_y = 0.35;
+  const sim::SceneSpec s = wall_scene();
   sim::SimWorld w(s);
-  skills::Pose6 o;
-  o << 0.5, s.wall_y - 0.5 * s.object_size(1), 0.5 * s.object_size(2), 0.0, 0.0, 0.0;
-  w.set_object_pose(o);
   sim::HandPose hand;
-  hand.position << 0.53, o(1) - 0.5 * s.object_size(1) - s.pusher_radius, o(2);
-  hand.yaw = 0.0;
-  w.set_hand(hand, 0.0);
+  const skills::Pose6 o = pusher_on_box_at_wall(w, 0.53, 0.0, hand);
   sim::Executor ex(w, sim::Perturbation{});
   REQUIRE(ex.grip(0.0, 0.2));
   // Press: the hand's target 4 cm into the face for 1 s.
@@ -547,7 +557,6 @@ TEST_CASE("a closed pusher pressed deep into a box against the wall backs off un
   sim::HandPose up = w.hand();
   up.position(1) -= 0.1;
   REQUIRE(ex.transfer(up, -1.0, false));
-  double highest = 0.0;
-  for (const sim::Sample& q : ex.samples()) highest = std::max(highest, q.object(2));
-  CHECK(highest <= o(2) + 1e-3);
+  REQUIRE_FALSE(ex.samples().empty());
+  CHECK(highest_object(ex) <= o(2) + 1e-3);
 }
