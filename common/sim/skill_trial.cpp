@@ -10,6 +10,11 @@ namespace lsp::sim {
 
 std::vector<TrialOutcome> trial_skill(const skills::Skill& skill, const policy::PolicyFunction& policy, const SceneSpec& scene,
                                       const tt::PointBatch& starts, double horizon_s) {
+  return trial_skill(skill, [&policy](const SimWorld&, const SegmentGoal&) { return policy; }, scene, starts, horizon_s);
+}
+
+std::vector<TrialOutcome> trial_skill(const skills::Skill& skill, const SegmentPolicy& policy_for, const SceneSpec& scene,
+                                      const tt::PointBatch& starts, double horizon_s) {
   const skills::SkillRecord& record = skills::skill_record(skill.name());
   const SkillExecution& mapping = skill_execution(skill.name());
   if (starts.cols() != record.state_dims)
@@ -47,7 +52,7 @@ std::vector<TrialOutcome> trial_skill(const skills::Skill& skill, const policy::
       return false;
     });
     const int transfers0 = ex.transfers();
-    const SegmentResult r = ex.run_segment(skill, policy, mapping, st->goal, horizon_s);
+    const SegmentResult r = ex.run_segment(skill, policy_for(world, st->goal), mapping, st->goal, horizon_s);
     o.success = r.success;
     o.end = r.end;
     o.sim_s = world.time() - t0;

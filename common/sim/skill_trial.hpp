@@ -5,6 +5,7 @@
 // closed-loop exactly as in plan execution until the segment settles or the horizon. The state as
 // staged is returned, so the caller can roll the skill's own model out from the same start.
 
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -43,9 +44,16 @@ struct TrialOutcome {
   std::vector<Sample> samples;
 };
 
-/// Runs `skill` with `policy` from every row of `starts` (skill states), horizon_s simulated seconds
-/// at most each. Throws std::invalid_argument when the skill's record names no execution mapping or
-/// a start has the wrong size.
+/// The policy a segment towards `goal` in `world` runs (plan execution gives the stored policy the
+/// support guard of that segment, support_guard.hpp).
+using SegmentPolicy = std::function<policy::PolicyFunction(const SimWorld& world, const SegmentGoal& goal)>;
+
+/// Runs `skill` with the policy `policy_for` gives each staged segment from every row of `starts`
+/// (skill states), horizon_s simulated seconds at most each. Throws std::invalid_argument when the
+/// skill's record names no execution mapping or a start has the wrong size.
+std::vector<TrialOutcome> trial_skill(const skills::Skill& skill, const SegmentPolicy& policy_for, const SceneSpec& scene,
+                                      const tt::PointBatch& starts, double horizon_s);
+/// The same with one policy for every segment.
 std::vector<TrialOutcome> trial_skill(const skills::Skill& skill, const policy::PolicyFunction& policy, const SceneSpec& scene,
                                       const tt::PointBatch& starts, double horizon_s);
 

@@ -11,6 +11,8 @@
 #include <spdlog/spdlog.h>
 
 #include "common/policy/rollout.hpp"
+#include "common/sim/skill_execution.hpp"
+#include "common/sim/support_guard.hpp"
 #include "common/sim/domain_scene.hpp"
 #include "common/sim/skill_trial.hpp"
 #include "trainer/ttpi/metrics.hpp"
@@ -39,6 +41,11 @@ PhysicsEvalResult physics_eval(const policy::SkillModel& model, const PhysicsEva
   const sim::SceneSpec scene = sim::domain_scene_file(c.domain / "geometry.json");
   std::mt19937_64 rng(c.seed);
   const policy::PolicyFunction pol = model.policy_function();
+  // In MuJoCo as plan execution runs it: the stored policy with the segment's support guard.
+  const sim::SkillExecution& mapping = sim::skill_execution(skill.name());
+  const sim::SegmentPolicy guarded = [&model, &mapping](const sim::SimWorld& w, const sim::SegmentGoal& g) {
+    return model.policy_function(sim::support_guard(w, mapping, g));
+  };
   const double horizon_s = c.horizon_steps * skill.dt();
   // Starts are drawn one at a time until `starts` of them can be shown in the scene (the skill's box
   // is larger than the table), at most kDraws per wanted start.
@@ -50,7 +57,7 @@ PhysicsEvalResult physics_eval(const policy::SkillModel& model, const PhysicsEva
   while (static_cast<int>(trials.size()) < c.starts && r.drawn < kDraws * c.starts) {
     const tt::PointBatch start = sample_states(skill.state_grid(), 1, c.start_fraction, rng);
     ++r.drawn;
-    sim::TrialOutcome one = sim::trial_skill(skill, pol, scene, start, horizon_s).front();
+    sim::TrialOutcome one = sim::trial_skill(skill, guarded, scene, start, horizon_s).front();
     if (one.staged) {
       // Keep the trajectory of failures only (a few MB over 200 starts otherwise).
       if (one.success) one.samples.clear();
