@@ -173,13 +173,13 @@ bool Executor::transfer(const HandPose& target_in, double opening, bool grasp, c
   // What is held is let go before the move; closed pads are opened only once lifted clear (below),
   // since opening them on a face drives a pad into it.
   const bool closed = world_.finger_opening() < kHeldOpening;
-  if (opening >= 0 && !closed && (world_.pads_touch_object() || world_.pads_touch_hook()) && world_.finger_opening() < opening) {
+  if (opening >= 0 && (world_.holds_object() || world_.holds_hook()) && world_.finger_opening() < opening) {
     if (!grip(ph.finger_open_m, 0.3)) return false;
   }
   // Safe height: what the hand carries (the object or the hook between its pads) clears what it does
   // not carry (the object, the hook, the table) by the clearance; never below either end of the move.
-  const bool holds_object = opening < 0 && !closed && world_.pads_touch_object();
-  const bool holds_hook = opening < 0 && !closed && world_.pads_touch_hook();
+  const bool holds_object = opening < 0 && world_.holds_object();
+  const bool holds_hook = opening < 0 && world_.holds_hook();
   double obstacle = sp.table_z;
   if (!holds_object) obstacle = std::max(obstacle, world_.object_z_extent()(1));
   if (sp.has_tool && !holds_hook) obstacle = std::max(obstacle, world_.hook_z_extent()(1));
@@ -240,18 +240,18 @@ bool Executor::move_through(const std::vector<HandPose>& via, const HandPose& ta
   // How far any point of the object has moved since the path was made: its centre's shift plus the
   // turn times the footprint's half-diagonal. Noise alone moves each observed coordinate by a
   // difference of two draws (sigma sqrt 2); three of those on each term are not taken for motion.
-  const Observation seen = observe();
   const double half_diagonal = 0.5 * world_.spec().object_size.head<2>().norm();
   const double noise = 3.0 * std::sqrt(2.0) * pert_.observation_noise * (std::sqrt(2.0) + half_diagonal);
   bool halted = false;
-  const std::function<bool()> moved = [&] {
-    const Observation o = observe();
-    const double d = (o.object.head<2>() - seen.object.head<2>()).norm() +
-                     half_diagonal * std::abs(std::remainder(o.object(5) - seen.object(5), 2.0 * kPi));
-    halted = d > clearance + noise;
-    return halted;
-  };
-  const std::function<bool()> halt = clearance > 0 ? moved : std::function<bool()>();
+  std::function<bool()> halt;
+  if (clearance > 0) {
+    halt = [&, seen = observe().object] {
+      const skills::Pose6 o = observe().object;
+      const double d = (o.head<2>() - seen.head<2>()).norm() + half_diagonal * std::abs(std::remainder(o(5) - seen(5), 2.0 * kPi));
+      halted = d > clearance + noise;
+      return halted;
+    };
+  }
   for (const HandPose& h : via) {
     if (!move_straight(h, ph.max_speed, ph.max_rate, {}, halt)) return false;
     if (halted) return true;
@@ -286,8 +286,7 @@ SegmentResult Executor::run_segment(const skills::Skill& skill, const policy::Po
       break;
     }
     if (carrying) {
-      const bool in_pads = world_.finger_opening() > kHeldOpening &&
-                           (goal.held == SegmentGoal::Body::object ? world_.pads_touch_object() : world_.pads_touch_hook());
+      const bool in_pads = goal.held == SegmentGoal::Body::object ? world_.holds_object() : world_.holds_hook();
       out_of_pads = in_pads ? 0 : out_of_pads + 1;
       if (out_of_pads >= drop_window) {
         r.end = "dropped";

@@ -228,7 +228,7 @@ class BodyTwistExecution final : public SkillExecution {
   Command command(const SimWorld& w, const Observation& o, const SegmentGoal& g, const Eigen::VectorXd&, const Eigen::VectorXd& u,
                   double dt, const HandPose& target) const override {
     const Eigen::Vector3d B = planar_of(o, g);
-    if (g.body == SegmentGoal::Body::object && !(w.pads_touch_object() && w.finger_opening() > kHeldOpening)) {
+    if (g.body == SegmentGoal::Body::object && !w.holds_object()) {
       Command regrasp;
       regrasp.target = contact(w, o, g);
       regrasp.transfer = true;

@@ -75,6 +75,10 @@ class SimWorld {
   /// Whether a finger pad touches the object / the hook.
   bool pads_touch_object() const;
   bool pads_touch_hook() const;
+  /// Whether the pads hold the object / the hook: they touch it and stand apart on it (closed pads
+  /// touching it only push it).
+  bool holds_object() const { return finger_opening() >= kHeldOpening && pads_touch_object(); }
+  bool holds_hook() const { return finger_opening() >= kHeldOpening && pads_touch_hook(); }
 
   /// Hand target and feed-forward velocity (x, y, z m/s, yaw, pitch rad/s), clipped to the workspace,
   /// the reach disc and max_speed / max_rate.
